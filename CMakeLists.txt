@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.23)
+project(legqp VERSION 0.1.0 DESCRIPTION "Compile-time QP solvers for legged-robot MPC and WBC" LANGUAGES CXX)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# The library: header-only, Eigen alone.
+add_library(legqp INTERFACE)
+add_library(legqp::legqp ALIAS legqp)
+target_compile_features(legqp INTERFACE cxx_std_20)
+target_link_libraries(legqp INTERFACE Eigen3::Eigen)
+file(GLOB_RECURSE LEGQP_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/legqp/*.hpp)
+list(FILTER LEGQP_HEADERS EXCLUDE REGEX "/include/legqp/sim/")
+target_sources(legqp INTERFACE FILE_SET HEADERS BASE_DIRS include FILES ${LEGQP_HEADERS})
+
+option(LEGQP_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(LEGQP_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
+option(LEGQP_BUILD_TOOLS "Build the command-line tools (need nlohmann-json)" ${PROJECT_IS_TOP_LEVEL})
+option(LEGQP_BUILD_BENCHMARKS "Build the benchmarks (need Google Benchmark)" OFF)
+option(LEGQP_WARNINGS_AS_ERRORS "Treat warnings in our own targets as errors" ON)
+set(LEGQP_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Folder with the reference data and models")
+
+# Warnings for our own targets only; never on the INTERFACE target users link.
+function(legqp_target_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  if(LEGQP_WARNINGS_AS_ERRORS)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+if(LEGQP_BUILD_TOOLS OR LEGQP_BUILD_TESTS OR LEGQP_BUILD_BENCHMARKS)
+  add_subdirectory(tools)
+endif()
+if(LEGQP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LEGQP_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(LEGQP_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# Installation and the exported package (find_package(legqp)).
+install(TARGETS legqp EXPORT legqpTargets FILE_SET HEADERS)
+set(LEGQP_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/legqp)
+install(EXPORT legqpTargets NAMESPACE legqp:: DESTINATION ${LEGQP_CMAKE_DIR})
+configure_package_config_file(cmake/legqpConfig.cmake.in ${PROJECT_BINARY_DIR}/legqpConfig.cmake
+                              INSTALL_DESTINATION ${LEGQP_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/legqpConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${PROJECT_BINARY_DIR}/legqpConfig.cmake ${PROJECT_BINARY_DIR}/legqpConfigVersion.cmake
+        DESTINATION ${LEGQP_CMAKE_DIR})

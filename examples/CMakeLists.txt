@@ -1,0 +1,11 @@
+# Every example is a program a new user reads first, and a ctest test so it cannot rot.
+file(GLOB example_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${example_sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(example_${name} ${src})
+  target_link_libraries(example_${name} PRIVATE legqp::legqp)
+  legqp_target_warnings(example_${name})
+  if(LEGQP_BUILD_TESTS)
+    add_test(NAME example.${name} COMMAND example_${name})
+  endif()
+endforeach()

@@ -1,0 +1,48 @@
+#pragma once
+/// \file numeric.hpp
+/// \brief Small numeric helpers shared by problems and solvers: infinity handling, finiteness checks.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <limits>
+
+namespace legqp {
+
+/// The value legqp uses for an absent bound side.
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Bounds at or beyond this magnitude are treated as absent (the peers' files write 1e9 or 1e20).
+inline constexpr double kInfBound = 1e9;
+
+/// True when a lower bound value is a real constraint.
+constexpr bool finite_lower(double l) noexcept { return l > -kInfBound; }
+/// True when an upper bound value is a real constraint.
+constexpr bool finite_upper(double u) noexcept { return u < kInfBound; }
+
+/// True when every coefficient is finite (no NaN, no Inf). Empty objects are finite.
+template <class Derived>
+bool all_finite(const Eigen::DenseBase<Derived>& m) noexcept {
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      if (!std::isfinite(m(i, j))) return false;
+  return true;
+}
+
+/// True when no coefficient is NaN (infinite bounds are allowed).
+template <class Derived>
+bool no_nan(const Eigen::DenseBase<Derived>& m) noexcept {
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      if (std::isnan(m(i, j))) return false;
+  return true;
+}
+
+/// True when bounds are ordered (l <= u componentwise, NaN-free).
+template <class DL, class DU>
+bool bounds_ordered(const Eigen::DenseBase<DL>& l, const Eigen::DenseBase<DU>& u) noexcept {
+  for (Eigen::Index i = 0; i < l.size(); ++i)
+    if (!(l(i) <= u(i))) return false;
+  return true;
+}
+
+}  // namespace legqp

@@ -1,0 +1,66 @@
+#pragma once
+/// \file status.hpp
+/// \brief Solver outcome codes and the per-solve report shared by every legqp solver.
+
+#include <cstdint>
+#include <string_view>
+
+namespace legqp {
+
+/// \brief Outcome of a solve. Every solver returns one; `kSolved` is the only success.
+///
+/// A solver never reports `kSolved` with a NaN or Inf in its output.
+enum class Status : std::uint8_t {
+  kNotRun = 0,          ///< solve() has not been called yet
+  kSolved,              ///< converged to the requested tolerances
+  kMaxIterations,       ///< iteration limit reached before convergence
+  kTimeLimit,           ///< time budget exhausted before convergence
+  kPrimalInfeasible,    ///< the constraints admit no point (certificate found or data contradictory)
+  kDualInfeasible,      ///< the objective is unbounded below on the feasible set
+  kNotConvex,           ///< a Hessian block that must be positive (semi)definite is not
+  kInvalidInput,        ///< NaN/Inf in the data, lower > upper, or an inconsistent layout
+  kNumericalFailure,    ///< factorisation breakdown, step too short, NaN in the iterates
+};
+
+/// \brief Short, stable name of a status (used by the CLI and the benchmark JSON).
+constexpr std::string_view to_string(Status s) noexcept {
+  switch (s) {
+    case Status::kNotRun: return "not_run";
+    case Status::kSolved: return "solved";
+    case Status::kMaxIterations: return "max_iterations";
+    case Status::kTimeLimit: return "time_limit";
+    case Status::kPrimalInfeasible: return "primal_infeasible";
+    case Status::kDualInfeasible: return "dual_infeasible";
+    case Status::kNotConvex: return "not_convex";
+    case Status::kInvalidInput: return "invalid_input";
+    case Status::kNumericalFailure: return "numerical_failure";
+  }
+  return "unknown";
+}
+
+/// \brief What a solve reports besides its solution: status, effort and the solver's own residuals.
+///
+/// The residuals here are the solver's exit test on the problem it saw (possibly condensed or scaled).
+/// Accuracy claims use `legqp::kkt_residual` on the original problem instead.
+struct SolveInfo {
+  Status status = Status::kNotRun;
+  int iterations = 0;          ///< outer iterations of the method
+  int factorizations = 0;      ///< matrix factorisations performed in this solve
+  double objective = 0.0;      ///< objective of the returned point (problem as given to the solver)
+  double res_stat = 0.0;       ///< solver's stationarity residual (inf-norm)
+  double res_eq = 0.0;         ///< solver's equality residual (inf-norm)
+  double res_ineq = 0.0;       ///< solver's inequality violation (inf-norm)
+  double res_comp = 0.0;       ///< solver's complementarity measure
+  double solve_time_s = 0.0;   ///< wall time of solve() measured by the solver
+
+  [[nodiscard]] constexpr bool ok() const noexcept { return status == Status::kSolved; }
+};
+
+/// \brief How a solve starts: from scratch, or from the point already held in the solution argument.
+enum class WarmStart : std::uint8_t {
+  kNone = 0,       ///< cold start (the method's own initialisation)
+  kPrimal,         ///< keep the primal variables of the given solution
+  kPrimalDual,     ///< keep primal variables and multipliers (and the active set where the method has one)
+};
+
+}  // namespace legqp

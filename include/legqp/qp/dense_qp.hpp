@@ -1,0 +1,125 @@
+#pragma once
+/// \file dense_qp.hpp
+/// \brief The dense QP and its solution.
+///
+/// \f[ \min_x \tfrac12 x^\top H x + g^\top x \quad \text{s.t.}\quad A x = b,\;
+///     \underline g \le C x \le \overline g,\; \underline x \le x \le \overline x \f]
+/// Sizes are template parameters; any of them may be `Eigen::Dynamic`, in which case the runtime size is
+/// given to the constructor. Blocks over `kFixedStorageMaxElements` live on the heap, allocated once there.
+/// An absent bound side is +-infinity (any magnitude >= `kInfBound`).
+
+#include <Eigen/Core>
+
+#include "legqp/core/numeric.hpp"
+#include "legqp/core/status.hpp"
+#include "legqp/core/storage.hpp"
+#include "legqp/qp/kkt.hpp"
+
+namespace legqp {
+
+/// \brief Dense QP data with n variables, neq equality rows and nin two-sided inequality rows.
+/// \tparam NV variables, \tparam NEQ equality rows, \tparam NIN inequality rows (each may be Dynamic).
+template <int NV, int NEQ, int NIN>
+struct DenseQp {
+  static constexpr int kNv = NV, kNeq = NEQ, kNin = NIN;
+  BigMat<NV, NV> H;     ///< Hessian (symmetric)
+  BigVec<NV> g;         ///< gradient
+  BigMat<NEQ, NV> A;    ///< equality rows
+  BigVec<NEQ> b;
+  BigMat<NIN, NV> C;    ///< inequality rows
+  BigVec<NIN> lg, ug;
+  BigVec<NV> lb, ub;    ///< variable bounds
+
+  /// Sizes default to the compile-time ones; Dynamic sizes must be given.
+  explicit DenseQp(int nv = (NV == Dynamic ? 0 : NV), int neq = (NEQ == Dynamic ? 0 : NEQ),
+                   int nin = (NIN == Dynamic ? 0 : NIN)) {
+    allocate(H, nv, nv);
+    allocate(g, nv);
+    allocate(A, neq, nv);
+    allocate(b, neq);
+    allocate(C, nin, nv);
+    allocate(lg, nin);
+    allocate(ug, nin);
+    allocate(lb, nv);
+    allocate(ub, nv);
+    lg.setConstant(-kInf);
+    ug.setConstant(kInf);
+    lb.setConstant(-kInf);
+    ub.setConstant(kInf);
+  }
+  [[nodiscard]] int nv() const noexcept { return static_cast<int>(g.size()); }
+  [[nodiscard]] int neq() const noexcept { return static_cast<int>(b.size()); }
+  [[nodiscard]] int nin() const noexcept { return static_cast<int>(lg.size()); }
+};
+
+/// \brief Solution of a DenseQp. Stationarity: H x + g + A'y + C'(lam_ug - lam_lg) + (lam_ub - lam_lb) = 0.
+template <int NV, int NEQ, int NIN>
+struct DenseSolution {
+  BigVec<NV> x;
+  BigVec<NEQ> y;                 ///< equality multipliers (free sign)
+  BigVec<NIN> lam_lg, lam_ug;    ///< >= 0
+  BigVec<NV> lam_lb, lam_ub;     ///< >= 0
+
+  explicit DenseSolution(int nv = (NV == Dynamic ? 0 : NV), int neq = (NEQ == Dynamic ? 0 : NEQ),
+                         int nin = (NIN == Dynamic ? 0 : NIN)) {
+    allocate(x, nv);
+    allocate(y, neq);
+    allocate(lam_lg, nin);
+    allocate(lam_ug, nin);
+    allocate(lam_lb, nv);
+    allocate(lam_ub, nv);
+  }
+  /// Solution sized for a problem.
+  template <class Qp>
+  static DenseSolution for_problem(const Qp& qp) {
+    return DenseSolution(qp.nv(), qp.neq(), qp.nin());
+  }
+  [[nodiscard]] bool all_finite() const noexcept {
+    return legqp::all_finite(x) && legqp::all_finite(y) && legqp::all_finite(lam_lg) && legqp::all_finite(lam_ug) &&
+           legqp::all_finite(lam_lb) && legqp::all_finite(lam_ub);
+  }
+};
+
+/// Objective 1/2 x'Hx + g'x.
+template <int NV, int NEQ, int NIN, class Derived>
+double objective(const DenseQp<NV, NEQ, NIN>& qp, const Eigen::MatrixBase<Derived>& x) noexcept {
+  double quad = 0.0;
+  for (Eigen::Index j = 0; j < x.size(); ++j) quad += x[j] * qp.H.col(j).dot(x);
+  return 0.5 * quad + qp.g.dot(x);
+}
+
+/// Checks a dense QP's data: finite H, g, A, b, C; ordered, NaN-free bounds; H symmetric to 1e-9 relative.
+template <int NV, int NEQ, int NIN>
+Status validate(const DenseQp<NV, NEQ, NIN>& qp) noexcept {
+  if (!all_finite(qp.H) || !all_finite(qp.g) || !all_finite(qp.A) || !all_finite(qp.b) || !all_finite(qp.C))
+    return Status::kInvalidInput;
+  if (!bounds_ordered(qp.lg, qp.ug) || !bounds_ordered(qp.lb, qp.ub)) return Status::kInvalidInput;
+  for (int i = 0; i < qp.nin(); ++i)
+    if (qp.lg[i] >= kInfBound || qp.ug[i] <= -kInfBound) return Status::kInvalidInput;
+  for (int i = 0; i < qp.nv(); ++i)
+    if (qp.lb[i] >= kInfBound || qp.ub[i] <= -kInfBound) return Status::kInvalidInput;
+  const double scale = 1.0 + qp.H.cwiseAbs().maxCoeff();
+  for (int j = 0; j < qp.nv(); ++j)
+    for (int i = 0; i < j; ++i)
+      if (std::abs(qp.H(i, j) - qp.H(j, i)) > 1e-9 * scale) return Status::kInvalidInput;
+  return Status::kSolved;
+}
+
+/// KKT residual of a dense solution (same measures as the OCP version). Allocation-free for fixed sizes only.
+template <int NV, int NEQ, int NIN>
+KktResidual kkt_residual(const DenseQp<NV, NEQ, NIN>& qp, const DenseSolution<NV, NEQ, NIN>& sol) {
+  KktResidual res;
+  BigVec<NV> grad = qp.H * sol.x + qp.g + qp.A.transpose() * sol.y + qp.C.transpose() * (sol.lam_ug - sol.lam_lg) +
+                    (sol.lam_ub - sol.lam_lb);
+  res.stat = qp.nv() > 0 ? detail::nan_to_inf(grad.template lpNorm<Eigen::Infinity>()) : 0.0;
+  if (qp.neq() > 0) {
+    BigVec<NEQ> e = qp.A * sol.x - qp.b;
+    res.eq = detail::nan_to_inf(e.template lpNorm<Eigen::Infinity>());
+  }
+  BigVec<NIN> cx = qp.C * sol.x;
+  detail::accumulate_bounds(cx, qp.lg, qp.ug, sol.lam_lg, sol.lam_ug, res);
+  detail::accumulate_bounds(sol.x, qp.lb, qp.ub, sol.lam_lb, sol.lam_ub, res);
+  return res;
+}
+
+}  // namespace legqp

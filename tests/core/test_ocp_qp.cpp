@@ -1,0 +1,77 @@
+// The OCP QP container, the JSON reader and the shared KKT residual, checked against HPIPM's stored solution.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "io/ocp_json.hpp"
+#include "legqp/qp/kkt.hpp"
+#include "test_paths.hpp"
+
+namespace {
+
+template <int N>
+void check_reference(const std::string& file, double obj_expected) {
+  using L = legqp::io::MpcFileLayout<N>;
+  legqp::io::json doc;
+  std::string err;
+  ASSERT_TRUE(legqp::io::read_json_file(legqp::test::shared_path(file), doc, err)) << err;
+  auto qp = std::make_unique<legqp::OcpQp<L>>();
+  auto sol = std::make_unique<legqp::OcpSolution<L>>();
+  ASSERT_TRUE(legqp::io::load_ocp_qp(doc, *qp, err)) << err;
+  ASSERT_TRUE(legqp::io::load_ocp_solution(doc, "reference_balance_tight", *sol, err)) << err;
+  EXPECT_EQ(legqp::validate(*qp), legqp::Status::kSolved);
+  const double f = legqp::objective(*qp, *sol);
+  EXPECT_NEAR(f, obj_expected, 1e-8 * std::abs(obj_expected));
+  const auto res = legqp::kkt_residual(*qp, *sol);
+  // HPIPM reports ~1e-12; our yardstick must agree that this point is a KKT point.
+  EXPECT_LT(res.stat, 1e-8);
+  EXPECT_LT(res.eq, 1e-8);
+  EXPECT_LT(res.ineq, 1e-8);
+  EXPECT_LT(res.comp, 1e-8);
+  // A perturbed point must be seen as one.
+  sol->template stage<1>().u[2] += 1e-3;
+  const auto bad = legqp::kkt_residual(*qp, *sol);
+  EXPECT_GT(bad.eq, 1e-5);
+}
+
+}  // namespace
+
+TEST(OcpQpReference, N10HpipmSolutionIsKktPoint) { check_reference<10>("data/ocp/qp_N10.json", -23.981824798233); }
+TEST(OcpQpReference, N20HpipmSolutionIsKktPoint) { check_reference<20>("data/ocp/qp_N20.json", -50.439079575236); }
+
+TEST(OcpQpReader, RejectsWrongHorizon) {
+  legqp::io::json doc;
+  std::string err;
+  ASSERT_TRUE(legqp::io::read_json_file(legqp::test::shared_path("data/ocp/qp_N10.json"), doc, err)) << err;
+  auto qp = std::make_unique<legqp::OcpQp<legqp::io::MpcFileLayout<20>>>();
+  EXPECT_FALSE(legqp::io::load_ocp_qp(doc, *qp, err));
+  EXPECT_NE(err.find("stages"), std::string::npos);
+}
+
+TEST(OcpQpValidate, FlagsNanAndCrossedBounds) {
+  using L = legqp::UniformOcpLayout<3, 2, 2, 1, 1, 1>;
+  legqp::OcpQp<L> qp;
+  for_each_stage([](int, auto& st) { st.R.setIdentity(); st.Q.setIdentity(); }, qp.stages);
+  EXPECT_EQ(legqp::validate(qp), legqp::Status::kSolved);
+  qp.stage<1>().A(0, 0) = std::nan("");
+  EXPECT_EQ(legqp::validate(qp), legqp::Status::kInvalidInput);
+  qp.stage<1>().A(0, 0) = 0.0;
+  qp.stage<2>().lbu[0] = 1.0;
+  qp.stage<2>().ubu[0] = 0.0;
+  EXPECT_EQ(legqp::validate(qp), legqp::Status::kInvalidInput);
+}
+
+TEST(OcpLayout, SizesAndStageOrder) {
+  using L = legqp::UniformOcpLayout<10, 0, 13, 12, 12, 16>;
+  static_assert(L::N == 10 && L::num_stages == 11 && L::num_segments == 3);
+  static_assert(L::num_variables == 10 * 12 + 10 * 13);
+  static_assert(L::num_dynamics == 10 * 13);
+  legqp::StageArray<L, legqp::OcpStageSolution> a;
+  int expect = 0;
+  for_each_stage([&](int k, auto&) { EXPECT_EQ(k, expect++); }, a);
+  EXPECT_EQ(expect, 11);
+  int steps = 0;
+  legqp::for_each_step_reverse([&](int k, auto, auto) { EXPECT_EQ(k, 9 - steps++); }, a);
+  EXPECT_EQ(steps, 10);
+}
