@@ -4,6 +4,7 @@
 
 #include "legqp/core/config.hpp"
 #include "legqp/core/numeric.hpp"
+#include "legqp/core/solver.hpp"
 #include "legqp/core/status.hpp"
 #include "legqp/core/storage.hpp"
 #include "legqp/core/timer.hpp"
