@@ -10,6 +10,10 @@ legqp_target_warnings(legqp_test_support)
 
 # One test binary per folder: few binaries keep the 2-core build short.
 function(legqp_add_test_folder folder)
+  # A folder may add build-level tests (compile-fail, CLI runs) of its own.
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/extra.cmake)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/${folder}/extra.cmake)
+  endif()
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
   if(NOT sources)
     return()
@@ -21,13 +25,11 @@ function(legqp_add_test_folder folder)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
 endfunction()
 
-legqp_add_test_folder(core legqp_tools_io)
-legqp_add_test_folder(ocp legqp_tools_io)
-legqp_add_test_folder(mpc legqp_tools_io)
-legqp_add_test_folder(condensing legqp_tools_io)
-legqp_add_test_folder(dense legqp_tools_io)
-legqp_add_test_folder(robot legqp_tools_io)
-legqp_add_test_folder(wbc legqp_tools_io)
+# Areas (one binary each): core, ipm (Riccati and dense IPM), admm, mpc, condensing, das_gi (dual active set,
+# Goldfarb-Idnani), alm_oas (proximal ALM, online active set), robot, wbc, tools (CLI, packaging).
+foreach(area core ipm admm mpc condensing das_gi alm_oas robot wbc tools)
+  legqp_add_test_folder(${area} legqp_tools_io)
+endforeach()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake)

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <memory>
 
 #include "io/ocp_json.hpp"
@@ -74,4 +75,49 @@ TEST(OcpLayout, SizesAndStageOrder) {
   int steps = 0;
   legqp::for_each_step_reverse([&](int k, auto, auto) { EXPECT_EQ(k, 9 - steps++); }, a);
   EXPECT_EQ(steps, 10);
+}
+
+#include "io/dense_txt.hpp"
+
+TEST(DenseReader, ReadsHs21AndSplitsRows) {
+  legqp::io::DenseFile f;
+  std::string err;
+  ASSERT_TRUE(legqp::io::read_dense_file(legqp::test::shared_path("data/maros/HS21.txt"), f, err)) << err;
+  EXPECT_EQ(f.name, "HS21");
+  EXPECT_EQ(f.qp.nv(), 2);
+  EXPECT_EQ(f.qp.neq(), 0);
+  EXPECT_EQ(f.qp.nin(), 1);
+  EXPECT_DOUBLE_EQ(f.qp.H(1, 1), 2.0);
+  EXPECT_TRUE(std::isinf(f.qp.ug[0]));
+  EXPECT_DOUBLE_EQ(f.constant, -100.0);
+  EXPECT_EQ(legqp::validate(f.qp), legqp::Status::kSolved);
+  // The published optimum x* = (2, 0) gives the published objective with r added.
+  Eigen::Vector2d x(2.0, 0.0);
+  EXPECT_NEAR(legqp::objective(f.qp, x) + f.constant, f.objective, 1e-9);
+}
+
+TEST(DenseReader, ReadsEveryMarosFileAndTheCondensedMpc) {
+  for (const char* name : {"CVXQP2_S", "DUAL4", "HS118", "HS21", "HS35", "HS51", "QAFIRO", "QPTEST"}) {
+    legqp::io::DenseFile f;
+    std::string err;
+    EXPECT_TRUE(legqp::io::read_dense_file(legqp::test::shared_path(std::string("data/maros/") + name + ".txt"), f, err))
+        << name << ": " << err;
+    EXPECT_EQ(legqp::validate(f.qp), legqp::Status::kSolved) << name;
+  }
+  legqp::io::DenseFile f;
+  std::string err;
+  ASSERT_TRUE(legqp::io::read_dense_file(legqp::test::shared_path("data/dense/QUADMPC_N10.txt"), f, err)) << err;
+  EXPECT_EQ(f.qp.nv(), 120);
+}
+
+TEST(DenseReader, RejectsMalformedFile) {
+  const std::string path = ::testing::TempDir() + "/bad_dense.txt";
+  {
+    std::ofstream o(path);
+    o << "name X\nn 2\nm 0\nP\n1 0\n0 oops\n";
+  }
+  legqp::io::DenseFile f;
+  std::string err;
+  EXPECT_FALSE(legqp::io::read_dense_file(path, f, err));
+  EXPECT_FALSE(err.empty());
 }
