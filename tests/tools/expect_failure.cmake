@@ -1,0 +1,15 @@
+# Runs EXE with ARGS ('|'-separated) and succeeds only when it exits non-zero, prints nothing on stdout
+# and prints a message containing EXPECT on stderr. Used by the CLI error tests.
+string(REPLACE "|" ";" arg_list "${ARGS}")
+execute_process(COMMAND ${EXE} ${arg_list} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+message(STATUS "exit: ${rc}\nstdout: ${out}\nstderr: ${err}")
+if(rc EQUAL 0)
+  message(FATAL_ERROR "expected a non-zero exit status")
+endif()
+if(NOT out STREQUAL "")
+  message(FATAL_ERROR "expected nothing on stdout on error")
+endif()
+string(FIND "${err}" "${EXPECT}" pos)
+if(pos EQUAL -1)
+  message(FATAL_ERROR "stderr does not contain '${EXPECT}'")
+endif()

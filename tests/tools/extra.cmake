@@ -1,0 +1,89 @@
+# Build-level tests of the tools area: header self-containment, install + find_package, the legqp-solve CLI.
+# Included from legqp_add_test_folder(tools ...) in tests/CMakeLists.txt (function scope).
+
+# --- Every public header compiles on its own -------------------------------------------------------
+# One generated TU per header, holding only `#include <legqp/...>`; an OBJECT library so nothing links.
+# sim/ needs MuJoCo and has its own target, so it is left out like in the installed header set.
+file(GLOB_RECURSE legqp_public_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
+     ${PROJECT_SOURCE_DIR}/include/legqp/*.hpp)
+list(FILTER legqp_public_headers EXCLUDE REGEX "^legqp/sim/")
+set(self_contained_sources)
+foreach(header ${legqp_public_headers})
+  string(REGEX REPLACE "[/.]" "_" stem ${header})
+  set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_self_contained/${stem}.cpp)
+  set(content "// Generated: checks that <${header}> compiles alone.\n#include <${header}>\n")
+  # Rewrite only on change, so a reconfigure does not rebuild every TU.
+  if(EXISTS ${tu})
+    file(READ ${tu} old)
+  else()
+    set(old "")
+  endif()
+  if(NOT old STREQUAL content)
+    file(WRITE ${tu} "${content}")
+  endif()
+  list(APPEND self_contained_sources ${tu})
+endforeach()
+if(self_contained_sources)
+  add_library(legqp_header_self_contained OBJECT ${self_contained_sources})
+  target_link_libraries(legqp_header_self_contained PRIVATE legqp::legqp)
+  legqp_target_warnings(legqp_header_self_contained)
+  # A ctest entry too, so `ctest -R header` says the check exists (the build itself is the check).
+  add_test(NAME tools.header_self_contained
+           COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target legqp_header_self_contained)
+  set_tests_properties(tools.header_self_contained PROPERTIES LABELS tools RUN_SERIAL TRUE)
+endif()
+
+# --- Install into a temporary prefix and build a consumer with find_package --------------------------
+add_test(NAME tools.install_and_find_package
+         COMMAND ${CMAKE_COMMAND}
+                 -DLEGQP_BUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/packaging
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/packaging_test
+                 -DCMAKE_GENERATOR=${CMAKE_GENERATOR}
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/install_test.cmake)
+set_tests_properties(tools.install_and_find_package PROPERTIES LABELS tools TIMEOUT 300
+                     PASS_REGULAR_EXPRESSION "legqp consumer: ok")
+
+# --- legqp-solve ------------------------------------------------------------------------------------
+if(TARGET legqp-solve)
+  set(ocp_dir ${LEGQP_SHARED_DIR}/data/ocp)
+  set(cli $<TARGET_FILE:legqp-solve>)
+  foreach(n 10 20)
+    foreach(mode speed_abs speed balance robust)
+      add_test(NAME tools.cli.N${n}.${mode} COMMAND ${cli} --ocp ${ocp_dir}/qp_N${n}.json --solver ipm:${mode})
+      # speed_abs and speed stop at HPIPM's 15-iteration default on these problems (see data/ocp/README.md),
+      # so only the converging modes must say solved; every mode must print the one JSON line.
+      if(mode STREQUAL "balance" OR mode STREQUAL "robust")
+        set(expect "\"status\":\"solved\"")
+      else()
+        set(expect "\"status\":\"[a-z_]+\",\"iterations\":[0-9]+")
+      endif()
+      set_tests_properties(tools.cli.N${n}.${mode} PROPERTIES LABELS tools PASS_REGULAR_EXPRESSION "${expect}")
+    endforeach()
+    add_test(NAME tools.cli.N${n}.warm
+             COMMAND ${cli} --ocp ${ocp_dir}/qp_N${n}.json --solver ipm:balance --warm --repeat 5)
+    set_tests_properties(tools.cli.N${n}.warm PROPERTIES LABELS tools
+                         PASS_REGULAR_EXPRESSION "\"status\":\"solved\".*\"warm\":true")
+  endforeach()
+  # Errors: a non-zero exit, nothing on stdout, and a message on stderr that names the problem.
+  set(bad_dir ${CMAKE_CURRENT_SOURCE_DIR}/tools/data)
+  set(n10 ${ocp_dir}/qp_N10.json)
+  foreach(case
+      "malformed_json|not valid JSON|--ocp;${bad_dir}/malformed.json;--solver;ipm:speed"
+      "wrong_horizon|horizon N = 7 is not compiled in|--ocp;${bad_dir}/horizon7.json;--solver;ipm:speed"
+      "wrong_sizes|'nu' is not 12|--ocp;${bad_dir}/n10_wrong_nu.json;--solver;ipm:speed"
+      "missing_file|cannot open|--ocp;${bad_dir}/does_not_exist.json;--solver;ipm:speed"
+      "unknown_solver|unknown solver 'ipm:fastest'|--ocp;${n10};--solver;ipm:fastest"
+      "unknown_option|unknown option '--frobnicate'|--ocp;${n10};--solver;ipm:speed;--frobnicate"
+      "bad_number|--repeat|--ocp;${n10};--solver;ipm:speed;--repeat;many"
+      "no_problem|--ocp or --dense|--solver;ipm:speed")
+    string(REPLACE "|" ";" fields "${case}")
+    list(POP_FRONT fields name expect)
+    string(REPLACE ";" "|" args "${fields}")
+    add_test(NAME tools.cli.error.${name}
+             COMMAND ${CMAKE_COMMAND} "-DEXE=${cli}" "-DARGS=${args}" "-DEXPECT=${expect}"
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/expect_failure.cmake)
+    set_tests_properties(tools.cli.error.${name} PROPERTIES LABELS tools)
+  endforeach()
+endif()
