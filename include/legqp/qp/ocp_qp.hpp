@@ -26,12 +26,12 @@ struct OcpStage {
   static constexpr int nx = Shape::nx, nu = Shape::nu, nbx = Shape::nbx, nbu = Shape::nbu, ng = Shape::ng,
                        nx_next = Shape::nx_next;
   using shape = Shape;
-  Mat<nx_next, nx> A = Mat<nx_next, nx>::Zero();  ///< dynamics, nx_next x nx
-  Mat<nx_next, nu> B = Mat<nx_next, nu>::Zero();  ///< dynamics, nx_next x nu
+  BigMat<nx_next, nx> A;                          ///< dynamics, nx_next x nx
+  BigMat<nx_next, nu> B;                          ///< dynamics, nx_next x nu
   Vec<nx_next> b = Vec<nx_next>::Zero();          ///< dynamics offset
-  Mat<nx, nx> Q = Mat<nx, nx>::Zero();            ///< state Hessian
-  Mat<nu, nx> S = Mat<nu, nx>::Zero();            ///< cross term u'S x
-  Mat<nu, nu> R = Mat<nu, nu>::Zero();            ///< input Hessian
+  BigMat<nx, nx> Q;                               ///< state Hessian
+  BigMat<nu, nx> S;                               ///< cross term u'S x
+  BigMat<nu, nu> R;                               ///< input Hessian
   Vec<nx> q = Vec<nx>::Zero();                    ///< state gradient
   Vec<nu> r = Vec<nu>::Zero();                    ///< input gradient
   std::array<int, nbu> idxbu{};                   ///< boxed input components
@@ -40,12 +40,20 @@ struct OcpStage {
   std::array<int, nbx> idxbx{};                   ///< boxed state components
   Vec<nbx> lbx = Vec<nbx>::Constant(-kInf);
   Vec<nbx> ubx = Vec<nbx>::Constant(kInf);
-  Mat<ng, nx> C = Mat<ng, nx>::Zero();            ///< general constraints on x
-  Mat<ng, nu> D = Mat<ng, nu>::Zero();            ///< general constraints on u
+  BigMat<ng, nx> C;                               ///< general constraints on x
+  BigMat<ng, nu> D;                               ///< general constraints on u
   Vec<ng> lg = Vec<ng>::Constant(-kInf);
   Vec<ng> ug = Vec<ng>::Constant(kInf);
 
+  // Condensed stages can exceed Eigen's fixed-size limit: such blocks are BigMat, sized here once.
   OcpStage() {
+    allocate(A, nx_next, nx);
+    allocate(B, nx_next, nu);
+    allocate(Q, nx, nx);
+    allocate(S, nu, nx);
+    allocate(R, nu, nu);
+    allocate(C, ng, nx);
+    allocate(D, ng, nu);
     for (int i = 0; i < nbu; ++i) idxbu[i] = i;
     for (int i = 0; i < nbx; ++i) idxbx[i] = i;
   }
