@@ -1,0 +1,582 @@
+#pragma once
+/// \file prox_alm.hpp
+/// \brief ProxAlm: a proximal augmented-Lagrangian dense QP solver (ProxQP-class).
+///
+/// Outer loop: proximal method of multipliers on
+///   min 1/2 x'Hx + g'x  s.t.  Ax = b, lg <= Cx <= ug, lb <= x <= ub
+/// with primal proximal weight rho and dual proximal weights mu_eq, mu_in (ProxQP's convention: a smaller mu is
+/// a stiffer penalty), and ProxQP's BCL rule deciding whether to accept the multipliers or tighten mu.
+/// Inner loop: semismooth Newton on the (strongly convex, piecewise-quadratic) proximal augmented Lagrangian
+///   phi(x) = f(x) + rho/2 |x - x_e|^2 + 1/(2 mu_eq) |Ax - b + mu_eq y_e|^2
+///            + 1/(2 mu_in) sum_i ([c_i x - u_i + mu_in z_e,i]_+^2 + [c_i x - l_i + mu_in z_e,i]_-^2),
+/// with an exact line search (phi' along the direction is piecewise linear and monotone; its root is found by
+/// walking the breakpoints). The Newton matrix H + rho I + A'A/mu_eq + C_act'C_act/mu_in (+ active bounds / mu_in)
+/// is factorised in its quasi-definite primal-dual form [[H + rho I + D_b/mu_in, A', C_act'], [A, -mu_eq I, 0],
+/// [C_act, 0, -mu_in I]] (better conditioned than the primal form when mu is small); the variable bounds are
+/// eliminated into the (1,1) block since they only add a diagonal. The factorisation is reused while the active set
+/// and mu do not change, and refactorised otherwise (ProxQP instead updates its LDL' by row insertion/deletion).
+///
+/// Singular H is fine (the proximal term makes every inner problem strongly convex). Infeasibility is detected with
+/// ProxQP's criteria: on the multiplier step (dy, dz) of an inner solve for primal infeasibility, on the primal step
+/// dx of an outer iteration for dual infeasibility (unbounded objective).
+///
+/// Not carried over from ProxQP: Ruiz equilibration (the data are used as given), the GPDAL merit variant (the
+/// primal merit above is PDAL with the dual variables eliminated) and the closest-feasible mode.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <type_traits>
+
+#include "legqp/core/numeric.hpp"
+#include "legqp/core/solver.hpp"
+#include "legqp/core/status.hpp"
+#include "legqp/core/storage.hpp"
+#include "legqp/core/timer.hpp"
+#include "legqp/qp/dense_qp.hpp"
+#include "legqp/solvers/dense/detail/alm_ldlt.hpp"
+
+namespace legqp {
+
+/// \brief Settings of ProxAlm. Defaults are ProxQP's (proxsuite `settings.hpp`, solver-notes §4.3).
+struct ProxAlmSettings {
+  double eps_abs = 1e-5;              ///< absolute tolerance on primal and dual residuals (ProxQP eps_abs 1e-5)
+  double eps_rel = 0.0;               ///< relative tolerance (ProxQP eps_rel 0)
+  int max_iter = 10000;               ///< outer iterations (ProxQP max_iter 10000)
+  int max_iter_in = 1500;             ///< Newton iterations per inner solve (ProxQP max_iter_in 1500)
+  int safe_guard = 10000;             ///< total Newton iterations after which multipliers are always accepted (ProxQP 1e4)
+  double rho = 1e-6;                  ///< primal proximal weight (ProxQP default_rho 1e-6)
+  double mu_eq = 1e-3;                ///< initial dual proximal weight of the equalities (ProxQP default_mu_eq 1e-3)
+  double mu_in = 1e-1;                ///< initial dual proximal weight of the inequalities (ProxQP default_mu_in 1e-1)
+  double mu_min_eq = 1e-9;            ///< smallest mu_eq (ProxQP mu_min_eq 1e-9)
+  double mu_min_in = 1e-8;            ///< smallest mu_in (ProxQP mu_min_in 1e-8)
+  double mu_update_factor = 0.1;      ///< mu <- factor * mu on a BCL rejection (ProxQP 0.1)
+  double alpha_bcl = 0.1;             ///< BCL exponent alpha (ProxQP 0.1)
+  double beta_bcl = 0.9;              ///< BCL exponent beta (ProxQP 0.9)
+  double cold_reset_mu_eq = 1.0 / 1.1;  ///< mu_eq after a cold restart (ProxQP 1/1.1)
+  double cold_reset_mu_in = 1.0 / 1.1;  ///< mu_in after a cold restart (ProxQP 1/1.1)
+  double eps_in_min = 1e-9;           ///< smallest inner tolerance; ProxQP uses min(eps_abs, 1e-9), applied in solve()
+  int nb_iterative_refinement = 10;   ///< refinement steps on each Newton system (ProxQP 10)
+  double eps_refact = 1e-6;           ///< relative refinement target of a Newton solve (ProxQP eps_refact 1e-6)
+  double eps_primal_inf = 1e-4;       ///< primal infeasibility tolerance (ProxQP 1e-4)
+  double eps_dual_inf = 1e-4;         ///< dual infeasibility tolerance (ProxQP 1e-4)
+  bool check_duality_gap = false;     ///< also require a small duality gap (ProxQP false; see docs: true is safer)
+  double eps_duality_gap_abs = 1e-4;  ///< (ProxQP 1e-4)
+  double eps_duality_gap_rel = 0.0;   ///< (ProxQP 0)
+  double time_budget_s = 0.0;         ///< wall-time budget of one solve, 0 = none (ProxQP has none, proxsuite#226)
+};
+
+namespace detail {
+/// Integer vector storage, fixed when small (active-set flags, row maps).
+template <int N>
+using AlmIntVec = std::conditional_t<kFitsFixed<N, 1>, Eigen::Matrix<int, N, 1>, Eigen::VectorXi>;
+}  // namespace detail
+
+/// \brief Proximal augmented-Lagrangian solver over `DenseQp<NV, NEQ, NIN>` (ProxQP-class).
+///
+/// All memory is taken in the constructor; `solve()` does not allocate. Warm start: `WarmStart::kPrimalDual` starts
+/// from the primal-dual point in the solution argument and keeps the penalties of the previous solve
+/// (ProxQP's WARM_START_WITH_PREVIOUS_RESULT); `kPrimal` keeps x only; `kNone` uses ProxQP's equality-constrained
+/// initial guess.
+template <class Qp>
+class ProxAlm {
+ public:
+  using Problem = Qp;
+  using Solution = DenseSolution<Qp::kNv, Qp::kNeq, Qp::kNin>;
+  using Settings = ProxAlmSettings;
+
+  static constexpr int NV = Qp::kNv, NEQ = Qp::kNeq, NIN = Qp::kNin;
+  static constexpr int NK = (NV == Dynamic || NEQ == Dynamic || NIN == Dynamic) ? Dynamic : NV + NEQ + NIN;
+
+  explicit ProxAlm(int nv = NV, int neq = NEQ, int nin = NIN, const Settings& settings = {})
+      : settings_(settings), n_(size_or(NV, nv)), neq_(size_or(NEQ, neq)), nin_(size_or(NIN, nin)) {
+    const int nk = n_ + neq_ + nin_;
+    for (auto* v : {&x_, &xe_, &grad_, &dx_, &zb_, &zbe_, &hdx_, &hx_, &tmp_n_}) allocate(*v, n_);
+    for (auto* v : {&y_, &ye_, &ax_, &adx_}) allocate(*v, neq_);
+    for (auto* v : {&z_, &ze_, &cx_, &cdx_}) allocate(*v, nin_);
+    allocate(L_, nk, nk);
+    allocate(D_, nk);
+    allocate(work_, nk);
+    allocate(rhs_, nk);
+    allocate(act_, nin_);
+    allocate(actb_, n_);
+    allocate(fact_act_, nin_);
+    allocate(fact_actb_, n_);
+    allocate(rowmap_, nin_);
+  }
+
+  Settings& settings() noexcept { return settings_; }
+  const Settings& settings() const noexcept { return settings_; }
+  /// Newton (inner) iterations of the last solve; SolveInfo::iterations counts outer iterations.
+  [[nodiscard]] int inner_iterations() const noexcept { return inner_total_; }
+  /// Current penalties (after the last solve).
+  [[nodiscard]] double mu_eq() const noexcept { return mu_eq_; }
+  [[nodiscard]] double mu_in() const noexcept { return mu_in_; }
+
+  SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
+    Stopwatch clock;
+    SolveInfo info;
+    info_ = &info;
+    inner_total_ = 0;
+    if (qp.nv() != n_ || qp.neq() != neq_ || qp.nin() != nin_ || sol.x.size() != n_ || sol.y.size() != neq_ ||
+        sol.lam_lg.size() != nin_ || validate(qp) != Status::kSolved) {
+      info.status = Status::kInvalidInput;
+      return finish(qp, sol, info, clock, false);
+    }
+    const Settings& s = settings_;
+    const double eps_in_min = std::min(s.eps_abs, s.eps_in_min);
+    rho_ = s.rho;
+    if (ws != WarmStart::kPrimalDual || !have_mu_) {
+      mu_eq_ = s.mu_eq;
+      mu_in_ = s.mu_in;
+    }
+    have_mu_ = true;
+    factored_ = false;
+    start_point(qp, sol, ws, info);
+
+    double eta_ext0 = std::pow(s.mu_update_factor, s.alpha_bcl);
+    double eta_ext = eta_ext0;
+    double eta_in = 1.0;
+    double pri_prev = kInf, dua_prev = kInf;
+    for (int it = 0; it < s.max_iter; ++it) {
+      if (clock.exceeded(s.time_budget_s)) {
+        info.status = Status::kTimeLimit;
+        return finish(qp, sol, info, clock, true);
+      }
+      double pri = 0, dua = 0, pri_scale = 0, dua_scale = 0;
+      residuals(qp, pri, dua, pri_scale, dua_scale);
+      info.res_eq = pri;
+      info.res_stat = dua;
+      if (!std::isfinite(pri) || !std::isfinite(dua)) {
+        info.status = Status::kNumericalFailure;
+        return finish(qp, sol, info, clock, true);
+      }
+      if (pri <= s.eps_abs + s.eps_rel * pri_scale && dua <= s.eps_abs + s.eps_rel * dua_scale &&
+          gap_ok(qp)) {
+        info.status = Status::kSolved;
+        return finish(qp, sol, info, clock, true);
+      }
+      info.iterations = it + 1;
+      // Cold restart (ProxQP): stuck with stiff penalties -> loosen them.
+      if (it > 0 && pri >= pri_prev && dua >= dua_prev && mu_in_ <= 1e-5) {
+        mu_eq_ = s.cold_reset_mu_eq;
+        mu_in_ = s.cold_reset_mu_in;
+      }
+      pri_prev = pri;
+      dua_prev = dua;
+      xe_ = x_;
+      ye_ = y_;
+      ze_ = z_;
+      zbe_ = zb_;
+      const Status st = inner_solve(qp, eta_in, clock);
+      if (st != Status::kSolved) {
+        info.status = st;
+        return finish(qp, sol, info, clock, true);
+      }
+      if (primal_infeasible(qp)) {
+        info.status = Status::kPrimalInfeasible;
+        return finish(qp, sol, info, clock, false);
+      }
+      if (dual_infeasible(qp)) {
+        info.status = Status::kDualInfeasible;
+        return finish(qp, sol, info, clock, false);
+      }
+      double pri_new = 0, dua_new = 0, ps = 0, ds = 0;
+      residuals(qp, pri_new, dua_new, ps, ds);
+      if (pri_new <= eta_ext || inner_total_ > s.safe_guard) {
+        eta_ext *= std::pow(mu_in_, s.beta_bcl);
+        eta_in = std::max(eta_in * mu_in_, eps_in_min);
+      } else {
+        // Reject: back to the prox centres' multipliers, stiffer penalties.
+        y_ = ye_;
+        z_ = ze_;
+        zb_ = zbe_;
+        const double old_eq = mu_eq_, old_in = mu_in_;
+        mu_in_ = std::max(mu_in_ * s.mu_update_factor, s.mu_min_in);
+        mu_eq_ = std::max(mu_eq_ * s.mu_update_factor, s.mu_min_eq);
+        if (old_eq != mu_eq_ || old_in != mu_in_) factored_ = false;
+        eta_ext = eta_ext0 * std::pow(mu_in_, s.alpha_bcl);
+        eta_in = std::max(mu_in_, eps_in_min);
+      }
+    }
+    info.status = Status::kMaxIterations;
+    return finish(qp, sol, info, clock, true);
+  }
+
+ private:
+  // Upper/lower shifted residual sides of a constraint value v with bounds l, u and prox multiplier ze.
+  static double z_of(double v, double l, double u, double ze, double mu) noexcept {
+    double z = 0.0;
+    if (finite_upper(u)) z += std::max(v - u + mu * ze, 0.0);
+    if (finite_lower(l)) z += std::min(v - l + mu * ze, 0.0);
+    return z / mu;
+  }
+  static int side_of(double v, double l, double u, double ze, double mu) noexcept {
+    if (finite_upper(u) && v - u + mu * ze >= 0.0) return 1;
+    if (finite_lower(l) && v - l + mu * ze <= 0.0) return -1;
+    return 0;
+  }
+
+  void start_point(const Problem& qp, const Solution& sol, WarmStart ws, SolveInfo& info) noexcept {
+    if (ws != WarmStart::kNone && legqp::all_finite(sol.x)) {
+      x_ = sol.x;
+      if (ws == WarmStart::kPrimalDual && sol.all_finite()) {
+        y_ = sol.y;
+        z_ = sol.lam_ug - sol.lam_lg;
+        zb_ = sol.lam_ub - sol.lam_lb;
+      } else {
+        y_.setZero();
+        z_.setZero();
+        zb_.setZero();
+      }
+      return;
+    }
+    // ProxQP's equality-constrained initial guess: [[H + rho I, A'], [A, -mu_eq I]] [x; y] = [-g; b], z = 0.
+    const int d = n_ + neq_;
+    L_.topLeftCorner(n_, n_) = qp.H;
+    L_.topLeftCorner(n_, n_).diagonal().array() += rho_;
+    if (neq_ > 0) {
+      L_.block(n_, 0, neq_, n_) = qp.A;
+      L_.block(n_, n_, neq_, neq_).setZero();
+      L_.block(n_, n_, neq_, neq_).diagonal().setConstant(-mu_eq_);
+    }
+    detail::ldlt_quasidefinite(L_, D_, work_, d, n_, min_pivot());
+    ++info.factorizations;
+    rhs_.head(n_) = -qp.g;
+    if (neq_ > 0) rhs_.segment(n_, neq_) = qp.b;
+    detail::ldlt_solve_in_place(L_, D_, rhs_, d);
+    x_ = rhs_.head(n_);
+    if (neq_ > 0) y_ = rhs_.segment(n_, neq_);
+    z_.setZero();
+    zb_.setZero();
+    if (!legqp::all_finite(x_) || !legqp::all_finite(y_)) {
+      x_.setZero();
+      y_.setZero();
+    }
+  }
+
+  [[nodiscard]] double min_pivot() const noexcept { return 1e-14; }
+
+  // Unscaled primal residual (equalities, inequality and bound violations) and dual residual at (x, y, z).
+  void residuals(const Problem& qp, double& pri, double& dua, double& pri_scale, double& dua_scale) noexcept {
+    pri = 0.0;
+    pri_scale = 0.0;
+    if (neq_ > 0) {
+      ax_.noalias() = qp.A * x_;
+      pri = (ax_ - qp.b).template lpNorm<Eigen::Infinity>();
+      pri_scale = std::max(ax_.template lpNorm<Eigen::Infinity>(), qp.b.template lpNorm<Eigen::Infinity>());
+    }
+    if (nin_ > 0) {
+      cx_.noalias() = qp.C * x_;
+      pri_scale = std::max(pri_scale, cx_.template lpNorm<Eigen::Infinity>());
+      for (int i = 0; i < nin_; ++i) pri = std::max(pri, violation(cx_[i], qp.lg[i], qp.ug[i]));
+    }
+    for (int i = 0; i < n_; ++i) pri = std::max(pri, violation(x_[i], qp.lb[i], qp.ub[i]));
+    pri_scale = std::max(pri_scale, x_.template lpNorm<Eigen::Infinity>());
+    grad_.noalias() = qp.H * x_;
+    dua_scale = std::max(grad_.template lpNorm<Eigen::Infinity>(), qp.g.template lpNorm<Eigen::Infinity>());
+    grad_ += qp.g + zb_;
+    if (neq_ > 0) grad_.noalias() += qp.A.transpose() * y_;
+    if (nin_ > 0) grad_.noalias() += qp.C.transpose() * z_;
+    dua = grad_.template lpNorm<Eigen::Infinity>();
+    if (std::isnan(pri)) pri = kInf;
+    if (std::isnan(dua)) dua = kInf;
+  }
+  static double violation(double v, double l, double u) noexcept {
+    double r = 0.0;
+    if (finite_upper(u)) r = std::max(r, v - u);
+    if (finite_lower(l)) r = std::max(r, l - v);
+    return r;
+  }
+
+  // Duality gap x'Hx + g'x + b'y + support terms of the inequality multipliers (only when asked for).
+  bool gap_ok(const Problem& qp) noexcept {
+    if (!settings_.check_duality_gap) return true;
+    tmp_n_.noalias() = qp.H * x_;
+    const double xhx = x_.dot(tmp_n_), gx = qp.g.dot(x_);
+    double dual = neq_ > 0 ? qp.b.dot(y_) : 0.0;
+    auto support = [](double z, double l, double u) {
+      return z > 0 ? (finite_upper(u) ? z * u : kInf) : (z < 0 ? (finite_lower(l) ? z * l : kInf) : 0.0);
+    };
+    for (int i = 0; i < nin_; ++i) dual += support(z_[i], qp.lg[i], qp.ug[i]);
+    for (int i = 0; i < n_; ++i) dual += support(zb_[i], qp.lb[i], qp.ub[i]);
+    const double gap = std::abs(xhx + gx + dual);
+    const double scale = std::max({std::abs(xhx), std::abs(gx), std::abs(dual)});
+    return gap <= settings_.eps_duality_gap_abs + settings_.eps_duality_gap_rel * scale;
+  }
+
+  // Multipliers implied by x for the current prox centres; returns the inner stationarity norm |grad phi|_inf.
+  double inner_gradient(const Problem& qp) noexcept {
+    if (neq_ > 0) {
+      ax_.noalias() = qp.A * x_;
+      y_ = ye_ + (ax_ - qp.b) / mu_eq_;
+    }
+    if (nin_ > 0) {
+      cx_.noalias() = qp.C * x_;
+      for (int i = 0; i < nin_; ++i) z_[i] = z_of(cx_[i], qp.lg[i], qp.ug[i], ze_[i], mu_in_);
+    }
+    for (int i = 0; i < n_; ++i) zb_[i] = z_of(x_[i], qp.lb[i], qp.ub[i], zbe_[i], mu_in_);
+    hx_.noalias() = qp.H * x_;
+    grad_ = hx_ + qp.g + rho_ * (x_ - xe_) + zb_;
+    if (neq_ > 0) grad_.noalias() += qp.A.transpose() * y_;
+    if (nin_ > 0) grad_.noalias() += qp.C.transpose() * z_;
+    const double r = grad_.template lpNorm<Eigen::Infinity>();
+    return std::isnan(r) ? kInf : r;
+  }
+
+  // Active sides at x; true when they differ from those of the current factorisation.
+  bool update_active(const Problem& qp) noexcept {
+    bool changed = !factored_;
+    for (int i = 0; i < nin_; ++i) {
+      act_[i] = side_of(cx_[i], qp.lg[i], qp.ug[i], ze_[i], mu_in_);
+      changed = changed || ((act_[i] != 0) != (fact_act_[i] != 0));
+    }
+    for (int i = 0; i < n_; ++i) {
+      actb_[i] = side_of(x_[i], qp.lb[i], qp.ub[i], zbe_[i], mu_in_);
+      changed = changed || ((actb_[i] != 0) != (fact_actb_[i] != 0));
+    }
+    return changed;
+  }
+
+  void factorize(const Problem& qp, SolveInfo* info) noexcept {
+    nact_ = 0;
+    for (int i = 0; i < nin_; ++i)
+      if (act_[i] != 0) rowmap_[nact_++] = i;
+    const int d = n_ + neq_ + nact_;
+    L_.topLeftCorner(n_, n_) = qp.H;
+    for (int i = 0; i < n_; ++i) L_(i, i) += rho_ + (actb_[i] != 0 ? 1.0 / mu_in_ : 0.0);
+    if (neq_ > 0) L_.block(n_, 0, neq_, n_) = qp.A;
+    for (int j = 0; j < nact_; ++j) L_.row(n_ + neq_ + j).head(n_) = qp.C.row(rowmap_[j]);
+    L_.block(n_, n_, d - n_, d - n_).template triangularView<Eigen::Lower>().setZero();
+    for (int j = 0; j < neq_; ++j) L_(n_ + j, n_ + j) = -mu_eq_;
+    for (int j = 0; j < nact_; ++j) L_(n_ + neq_ + j, n_ + neq_ + j) = -mu_in_;
+    detail::ldlt_quasidefinite(L_, D_, work_, d, n_, min_pivot());
+    fact_act_ = act_;
+    fact_actb_ = actb_;
+    factored_ = true;
+    if (info) ++info->factorizations;
+  }
+
+  // Applies the primal Newton matrix M = H + rho I + D_b/mu_in + A'A/mu_eq + C_act'C_act/mu_in to v (into out).
+  template <class V, class O>
+  void apply_newton(const Problem& qp, const V& v, O& out) noexcept {
+    out.noalias() = qp.H * v;
+    for (int i = 0; i < n_; ++i) out[i] += (rho_ + (fact_actb_[i] != 0 ? 1.0 / mu_in_ : 0.0)) * v[i];
+    if (neq_ > 0) {
+      adx_.noalias() = qp.A * v;
+      adx_ /= mu_eq_;
+      out.noalias() += qp.A.transpose() * adx_;
+    }
+    for (int j = 0; j < nact_; ++j) {
+      const int i = rowmap_[j];
+      out += (qp.C.row(i).dot(v) / mu_in_) * qp.C.row(i).transpose();
+    }
+  }
+
+  // dx = -M^{-1} grad through the primal-dual factorisation, with iterative refinement on the primal system.
+  void newton_direction(const Problem& qp) noexcept {
+    const int d = n_ + neq_ + nact_;
+    rhs_.head(d).setZero();
+    rhs_.head(n_) = -grad_;
+    detail::ldlt_solve_in_place(L_, D_, rhs_, d);
+    dx_ = rhs_.head(n_);
+    const double gnorm = grad_.template lpNorm<Eigen::Infinity>();
+    for (int k = 0; k < settings_.nb_iterative_refinement; ++k) {
+      apply_newton(qp, dx_, hdx_);
+      tmp_n_ = -grad_ - hdx_;
+      if (!(tmp_n_.template lpNorm<Eigen::Infinity>() > settings_.eps_refact * 1e-3 * gnorm)) break;
+      rhs_.head(d).setZero();
+      rhs_.head(n_) = tmp_n_;
+      detail::ldlt_solve_in_place(L_, D_, rhs_, d);
+      dx_ += rhs_.head(n_);
+    }
+  }
+
+  // Exact minimiser of phi(x + a dx) over a >= 0: phi' is piecewise linear and nondecreasing in a.
+  double line_search(const Problem& qp) noexcept {
+    hdx_.noalias() = qp.H * dx_;
+    // phi'(a) = q0 + a q1 + sum of active piecewise terms.
+    const double q0 = dx_.dot(hx_ + qp.g + rho_ * (x_ - xe_)), q1 = dx_.dot(hdx_) + rho_ * dx_.squaredNorm();
+    double e0 = 0.0, e1 = 0.0;
+    if (neq_ > 0) {
+      adx_.noalias() = qp.A * dx_;
+      for (int i = 0; i < neq_; ++i) {
+        const double r = ax_[i] - qp.b[i] + mu_eq_ * ye_[i];
+        e0 += adx_[i] * r / mu_eq_;
+        e1 += adx_[i] * adx_[i] / mu_eq_;
+      }
+    }
+    if (nin_ > 0) cdx_.noalias() = qp.C * dx_;
+    const double base0 = q0 + e0, base1 = q1 + e1;
+    double a = 0.0;
+    const int max_pieces = 2 * (nin_ + n_) + 2;
+    for (int piece = 0; piece < max_pieces; ++piece) {
+      double next = kInf;
+      auto scan_next = [&](double v, double s, double l, double u, double ze) {
+        if (s == 0.0) return;
+        if (finite_upper(u)) {
+          const double b = -(v - u + mu_in_ * ze) / s;
+          if (b > a && b < next) next = b;
+        }
+        if (finite_lower(l)) {
+          const double b = -(v - l + mu_in_ * ze) / s;
+          if (b > a && b < next) next = b;
+        }
+      };
+      for (int i = 0; i < nin_; ++i) scan_next(cx_[i], cdx_[i], qp.lg[i], qp.ug[i], ze_[i]);
+      for (int i = 0; i < n_; ++i) scan_next(x_[i], dx_[i], qp.lb[i], qp.ub[i], zbe_[i]);
+      const double mid = std::isfinite(next) ? 0.5 * (a + next) : a + 1.0;
+      double c0 = base0, c1 = base1;
+      auto add_terms = [&](double v, double s, double l, double u, double ze) {
+        if (s == 0.0) return;
+        if (finite_upper(u)) {
+          const double r = v - u + mu_in_ * ze;
+          if (r + mid * s > 0.0) {
+            c0 += s * r / mu_in_;
+            c1 += s * s / mu_in_;
+          }
+        }
+        if (finite_lower(l)) {
+          const double r = v - l + mu_in_ * ze;
+          if (r + mid * s < 0.0) {
+            c0 += s * r / mu_in_;
+            c1 += s * s / mu_in_;
+          }
+        }
+      };
+      for (int i = 0; i < nin_; ++i) add_terms(cx_[i], cdx_[i], qp.lg[i], qp.ug[i], ze_[i]);
+      for (int i = 0; i < n_; ++i) add_terms(x_[i], dx_[i], qp.lb[i], qp.ub[i], zbe_[i]);
+      if (c1 > 0.0) {
+        const double root = -c0 / c1;
+        if (root <= next) return std::max(root, a);
+      }
+      if (!std::isfinite(next)) return a;
+      a = next;
+    }
+    return a;
+  }
+
+  Status inner_solve(const Problem& qp, double eta_in, const Stopwatch& clock) noexcept {
+    for (int k = 0; k < settings_.max_iter_in; ++k) {
+      const double err = inner_gradient(qp);
+      if (!std::isfinite(err)) return Status::kNumericalFailure;
+      if (err <= eta_in) return Status::kSolved;
+      if (clock.exceeded(settings_.time_budget_s)) return Status::kTimeLimit;
+      if (update_active(qp)) factorize(qp, info_);
+      newton_direction(qp);
+      if (!legqp::all_finite(dx_)) return Status::kNumericalFailure;
+      const double alpha = line_search(qp);
+      ++inner_total_;
+      x_ += alpha * dx_;
+      // Stagnation (ProxQP: |alpha dx| < 1e-11): the inner problem is solved as well as it can be.
+      if (alpha * dx_.template lpNorm<Eigen::Infinity>() < 1e-11 * (1.0 + x_.template lpNorm<Eigen::Infinity>())) {
+        inner_gradient(qp);
+        return Status::kSolved;
+      }
+    }
+    inner_gradient(qp);
+    return Status::kSolved;
+  }
+
+  // ProxQP's primal infeasibility test on the multiplier step of the last inner solve.
+  bool primal_infeasible(const Problem& qp) noexcept {
+    double dnorm = 0.0;
+    if (neq_ > 0) dnorm = (y_ - ye_).template lpNorm<Eigen::Infinity>();
+    if (nin_ > 0) dnorm = std::max(dnorm, (z_ - ze_).template lpNorm<Eigen::Infinity>());
+    dnorm = std::max(dnorm, (zb_ - zbe_).template lpNorm<Eigen::Infinity>());
+    if (!(dnorm > 0.0)) return false;
+    tmp_n_ = zb_ - zbe_;
+    if (neq_ > 0) {
+      adx_ = y_ - ye_;
+      tmp_n_.noalias() += qp.A.transpose() * adx_;
+    }
+    if (nin_ > 0) {
+      cdx_ = z_ - ze_;
+      tmp_n_.noalias() += qp.C.transpose() * cdx_;
+    }
+    const double eps = settings_.eps_primal_inf * dnorm;
+    if (tmp_n_.template lpNorm<Eigen::Infinity>() > eps) return false;
+    double lin = neq_ > 0 ? qp.b.dot(y_ - ye_) : 0.0;
+    auto support = [](double dz, double l, double u) {
+      if (dz > 0) return finite_upper(u) ? dz * u : kInf;
+      if (dz < 0) return finite_lower(l) ? dz * l : kInf;
+      return 0.0;
+    };
+    for (int i = 0; i < nin_; ++i) lin += support(z_[i] - ze_[i], qp.lg[i], qp.ug[i]);
+    for (int i = 0; i < n_; ++i) lin += support(zb_[i] - zbe_[i], qp.lb[i], qp.ub[i]);
+    return lin <= -eps;
+  }
+
+  // ProxQP's dual infeasibility test on the primal step of the last outer iteration.
+  bool dual_infeasible(const Problem& qp) noexcept {
+    tmp_n_ = x_ - xe_;
+    const double dnorm = tmp_n_.template lpNorm<Eigen::Infinity>();
+    if (!(dnorm > 0.0)) return false;
+    const double eps = settings_.eps_dual_inf * dnorm;
+    if (!(qp.g.dot(tmp_n_) <= -eps)) return false;
+    hdx_.noalias() = qp.H * tmp_n_;
+    if (hdx_.template lpNorm<Eigen::Infinity>() > eps) return false;
+    if (neq_ > 0) {
+      adx_.noalias() = qp.A * tmp_n_;
+      if (adx_.template lpNorm<Eigen::Infinity>() > eps) return false;
+    }
+    auto in_recession = [eps](double v, double l, double u) {
+      return !((finite_upper(u) && v > eps) || (finite_lower(l) && v < -eps));
+    };
+    if (nin_ > 0) {
+      cdx_.noalias() = qp.C * tmp_n_;
+      for (int i = 0; i < nin_; ++i)
+        if (!in_recession(cdx_[i], qp.lg[i], qp.ug[i])) return false;
+    }
+    for (int i = 0; i < n_; ++i)
+      if (!in_recession(tmp_n_[i], qp.lb[i], qp.ub[i])) return false;
+    return true;
+  }
+
+  SolveInfo finish(const Problem& qp, Solution& sol, SolveInfo& info, const Stopwatch& clock,
+                   bool write) noexcept {
+    if (write) {
+      sol.x = x_;
+      sol.y = y_;
+      sol.lam_ug = z_.cwiseMax(0.0);
+      sol.lam_lg = (-z_).cwiseMax(0.0);
+      sol.lam_ub = zb_.cwiseMax(0.0);
+      sol.lam_lb = (-zb_).cwiseMax(0.0);
+      if (info.status == Status::kSolved && !sol.all_finite()) info.status = Status::kNumericalFailure;
+      if (legqp::all_finite(sol.x)) info.objective = objective(qp, sol.x);
+    } else if (info.status == Status::kPrimalInfeasible || info.status == Status::kDualInfeasible) {
+      // Keep the last iterate for inspection; the status says it is not a solution.
+      sol.x = x_;
+    }
+    if (info.status != Status::kSolved) have_mu_ = false;
+    info_ = nullptr;
+    info.solve_time_s = clock.elapsed();
+    return info;
+  }
+
+  Settings settings_;
+  int n_, neq_, nin_;
+  int nact_ = 0;
+  int inner_total_ = 0;
+  double rho_ = 0.0, mu_eq_ = 0.0, mu_in_ = 0.0;
+  bool have_mu_ = false, factored_ = false;
+  SolveInfo* info_ = nullptr;
+
+  BigVec<NV> x_, xe_, grad_, dx_, zb_, zbe_, hdx_, hx_, tmp_n_;
+  BigVec<NEQ> y_, ye_, ax_, adx_;
+  BigVec<NIN> z_, ze_, cx_, cdx_;
+  BigMat<NK, NK> L_;
+  BigVec<NK> D_, work_, rhs_;
+  detail::AlmIntVec<NIN> act_, fact_act_, rowmap_;
+  detail::AlmIntVec<NV> actb_, fact_actb_;
+};
+
+/// ProxAlm takes dense QPs only.
+template <>
+struct solver_traits<ProxAlm> {
+  static constexpr bool accepts_ocp = false;
+  static constexpr bool accepts_dense = true;
+};
+
+}  // namespace legqp
