@@ -1,0 +1,171 @@
+// legqp-solve: solves one problem file with one registered solver and prints one line of JSON.
+// Usage and output fields: docs/cli.md (and --help).
+
+#include <charconv>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "solver_registry.hpp"
+
+namespace {
+
+using legqp::tools::RunOptions;
+
+constexpr const char* kUsage = R"(usage: legqp-solve (--ocp FILE.json | --dense FILE.txt) --solver NAME [options]
+
+Solves the problem in FILE with solver NAME and prints one JSON object on one line (docs/cli.md).
+
+problem (one of):
+  --ocp FILE         stage-wise OCP QP in JSON (../shared/data/ocp/FORMAT.md); horizons compiled in: %s
+  --dense FILE       dense QP in the text format of ../shared/data/maros/FORMAT.md
+solver:
+  --solver NAME      a registered solver (--list shows them)
+options:
+  --repeat R         time R solves (R >= 1, default 1); solve_us is their median
+  --warm             solve once cold, perturb the problem (--warm-perturb), then time solves warm-started
+                     from the unperturbed solution
+  --warm-perturb D   relative perturbation for --warm (default 0.01; 0 re-solves the same problem)
+  --np K             condensing blocks for OCP problems (default: as given, K = N)
+  --tol T            set every tolerance of the solver to T (> 0)
+  --max-iter K       iteration limit (K >= 1)
+  --polish           solution polishing, for solvers that have it
+  --list             print the registered solvers and exit
+  --help             print this text and exit
+)";
+
+[[noreturn]] void fail(const std::string& msg, int code = 2) {
+  std::cerr << "legqp-solve: " << msg << "\n";
+  std::exit(code);
+}
+
+bool parse_int(std::string_view s, int& out) {
+  const auto* end = s.data() + s.size();
+  auto [p, ec] = std::from_chars(s.data(), end, out);
+  return ec == std::errc() && p == end;
+}
+
+bool parse_double(const std::string& s, double& out) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  out = std::strtod(s.c_str(), &end);
+  return *end == '\0' && std::isfinite(out);
+}
+
+struct Args {
+  std::string ocp, dense, solver;
+  int repeat = 1;
+  bool list = false;
+  RunOptions run;
+};
+
+Args parse_args(int argc, char** argv) {
+  Args a;
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& opt = args[i];
+    auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) fail("option '" + opt + "' needs a value");
+      return args[++i];
+    };
+    auto int_value = [&](int min) {
+      const std::string& v = value();
+      int n = 0;
+      if (!parse_int(v, n) || n < min) fail(opt + " expects an integer >= " + std::to_string(min) + ", got '" + v + "'");
+      return n;
+    };
+    auto real_value = [&](double min, bool strict) {
+      const std::string& v = value();
+      double x = 0.0;
+      if (!parse_double(v, x) || x < min || (strict && x <= min))
+        fail(opt + " expects a number " + (strict ? "> " : ">= ") + std::to_string(min) + ", got '" + v + "'");
+      return x;
+    };
+    if (opt == "--help" || opt == "-h") {
+      std::printf(kUsage, legqp::tools::CompiledHorizons::names().c_str());
+      std::exit(0);
+    } else if (opt == "--ocp") {
+      a.ocp = value();
+    } else if (opt == "--dense") {
+      a.dense = value();
+    } else if (opt == "--solver") {
+      a.solver = value();
+    } else if (opt == "--repeat") {
+      a.repeat = int_value(1);
+    } else if (opt == "--warm") {
+      a.run.warm = true;
+    } else if (opt == "--warm-perturb") {
+      a.run.warm_perturb = real_value(0.0, false);
+    } else if (opt == "--np") {
+      a.run.np = int_value(0);
+    } else if (opt == "--tol") {
+      a.run.tol = real_value(0.0, true);
+    } else if (opt == "--max-iter") {
+      a.run.max_iter = int_value(1);
+    } else if (opt == "--polish") {
+      a.run.polish = true;
+    } else if (opt == "--list") {
+      a.list = true;
+    } else {
+      fail("unknown option '" + opt + "' (see --help)");
+    }
+  }
+  return a;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args a = parse_args(argc, argv);
+  if (a.list) {
+    for (const auto& e : legqp::tools::solver_registry())
+      std::printf("%-22s %-6s %s\n", e.name.c_str(), e.takes_ocp ? (e.takes_dense ? "both" : "ocp") : "dense",
+                  e.description.c_str());
+    return 0;
+  }
+  if (a.ocp.empty() == a.dense.empty()) fail("give exactly one problem file, with --ocp or --dense (see --help)");
+  if (a.solver.empty()) fail("--solver NAME is required (registered: " + legqp::tools::solver_names() + ")");
+  const legqp::tools::SolverEntry* entry = legqp::tools::find_solver(a.solver);
+  if (entry == nullptr)
+    fail("unknown solver '" + a.solver + "' (registered: " + legqp::tools::solver_names() + ")");
+
+  legqp::tools::ProblemInstance problem;
+  std::string err;
+  const bool loaded = a.ocp.empty() ? legqp::tools::load_dense_instance(a.dense, problem, err)
+                                    : legqp::tools::load_ocp_instance(a.ocp, problem, err);
+  if (!loaded) fail(err, 1);
+
+  auto run = entry->prepare(problem, a.run, err);
+  if (!run) fail(err, 1);
+  legqp::tools::RunResult res;
+  res.solver = entry->name;
+  std::vector<double> times = legqp::tools::time_solves(*run, a.repeat, res);
+  const legqp::tools::SampleStats t = legqp::tools::sample_stats(times);
+
+  // Field order is part of the interface (docs/cli.md); non-finite numbers print as null.
+  nlohmann::ordered_json out;
+  out["solver"] = res.solver;
+  out["status"] = std::string(legqp::to_string(res.status));
+  out["iterations"] = res.iterations;
+  out["objective"] = res.objective;
+  out["kkt"] = {{"stat", res.kkt.stat}, {"eq", res.kkt.eq}, {"ineq", res.kkt.ineq}, {"comp", res.kkt.comp}};
+  out["solve_us"] = t.median;
+  out["np"] = res.np;
+  out["condense_us"] = res.condense_us;
+  out["expand_us"] = res.expand_us;
+  out["N"] = res.N;
+  out["file"] = problem.path;
+  out["repeat"] = a.repeat;
+  out["solve_p90_us"] = t.p90;
+  out["solve_min_us"] = t.min;
+  out["warm"] = a.run.warm;
+  if (a.run.warm) {
+    out["warm_perturb"] = a.run.warm_perturb;
+    out["warm_start_from"] = std::string(legqp::to_string(res.warm_start_from));
+  }
+  std::cout << out.dump() << "\n";
+  return 0;
+}

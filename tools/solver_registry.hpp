@@ -1,0 +1,317 @@
+#pragma once
+/// \file solver_registry.hpp
+/// \brief The runtime solver table of the CLI and the benchmarks: name -> a statically instantiated solver.
+///
+/// This is the only runtime dispatch in legqp, and it sits on top of the static types: every entry is a
+/// solver template instantiated for each compiled problem type (`CompiledHorizons`, dense files), wrapped in
+/// a `PreparedSolve` whose virtual calls happen outside the solver. The library itself never includes this.
+///
+/// Adding a solver: include its header, give `apply_options` an overload for its Settings (if new), and add
+/// one `registry.push_back(ocp_solver_entry<Template>(...))` (or `dense_solver_entry`) line in `make_registry()`.
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "legqp/core/solver.hpp"
+#include "legqp/core/timer.hpp"
+#include "legqp/qp/dense_qp.hpp"
+#include "legqp/qp/kkt.hpp"
+#include "legqp/solvers/ipm_settings.hpp"
+#include "legqp/solvers/ocp/riccati_ipm.hpp"
+#include "problem_instance.hpp"
+
+namespace legqp::tools {
+
+/// \brief How a problem is run: what the CLI options and benchmark rows set.
+struct RunOptions {
+  bool warm = false;          ///< time warm-started solves of a perturbed problem (see `PreparedSolve`)
+  double warm_perturb = 1e-2; ///< relative perturbation of the warm problem (0 = re-solve the same problem)
+  int np = -1;                ///< condensing blocks for OCP problems; -1 = as given (sparse, Np = N)
+  double tol = 0.0;           ///< > 0: the solver's tolerances (all of them) set to this
+  int max_iter = 0;           ///< > 0: the solver's iteration limit
+  bool polish = false;        ///< ask for the solver's solution polishing (where it has one)
+};
+
+/// \brief Effort and accuracy of one run, as the CLI prints it and the benchmark tabulates it.
+struct RunResult {
+  std::string solver;
+  Status status = Status::kNotRun;
+  int iterations = 0;
+  double objective = 0.0;   ///< objective of the returned point (dense files: the file's constant included)
+  KktResidual kkt;          ///< `legqp::kkt_residual` on the original (uncondensed) problem that was solved
+  int N = 0;                ///< horizon (0 for dense files)
+  int np = 0;               ///< condensing blocks used (N: sparse, 0: fully condensed, dense files: 0)
+  double condense_us = 0.0; ///< condensing time inside one solve (0 without condensing)
+  double expand_us = 0.0;   ///< expansion time inside one solve
+  Status warm_start_from = Status::kNotRun;  ///< status of the cold solve the warm start comes from
+};
+
+/// \brief A solver bound to one problem, with every allocation done: the unit the tools time.
+///
+/// Cold: each `solve()` starts from scratch on the problem as loaded.
+/// Warm: at preparation the problem is solved once cold; the problem then solved is a copy perturbed by
+/// `RunOptions::warm_perturb` (OCP: stage-0 b, which holds A x0 since x0 is eliminated; dense: the gradient g),
+/// and each `solve()` is warm-started (`WarmStart::kPrimalDual`) from the unperturbed solution, which `reset()`
+/// puts back. That is how ../shared/data/ocp/README.md measured HPIPM's and the peers' warm starts.
+class PreparedSolve {
+ public:
+  virtual ~PreparedSolve() = default;
+  /// Untimed: restores the starting point (warm) or does nothing (cold).
+  virtual void reset() noexcept = 0;
+  /// Timed: one solve (with condensing and expansion where the entry condenses).
+  virtual SolveInfo solve() noexcept = 0;
+  /// Accuracy of the last solution on the original problem, and the run's metadata.
+  virtual void evaluate(const SolveInfo& info, RunResult& out) const = 0;
+};
+
+/// What a registry entry's `prepare` returns: null with a message in `err` when it cannot run the problem.
+using PrepareFn = std::function<std::unique_ptr<PreparedSolve>(const ProblemInstance&, const RunOptions&, std::string& err)>;
+
+/// \brief One named solver configuration.
+struct SolverEntry {
+  std::string name;         ///< "ipm:speed": family ':' variant
+  std::string description;  ///< one line for --list
+  bool takes_ocp = false;   ///< accepts OCP problem files
+  bool takes_dense = false; ///< accepts dense problem files
+  PrepareFn prepare;
+};
+
+/// Applies the generic options to interior-point settings. A new Settings type gets its own overload.
+inline bool apply_options(IpmSettings& s, const RunOptions& o, const std::string& name, std::string& err) {
+  if (o.tol > 0.0) s.tol_stat = s.tol_eq = s.tol_ineq = s.tol_comp = o.tol;
+  if (o.max_iter > 0) s.max_iter = o.max_iter;
+  if (o.polish) {
+    err = "solver '" + name + "' has no polishing step (--polish)";
+    return false;
+  }
+  return true;
+}
+
+namespace detail {
+
+/// Perturbs v componentwise by a relative amount with alternating signs, so that no direction is favoured.
+template <class V>
+void perturb_relative(V& v, double delta) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) v[i] *= 1.0 + (i % 2 == 0 ? delta : -delta);
+}
+
+/// An OCP solver template on the reference layout of horizon N, run sparse.
+template <template <class> class Solver, int N>
+class OcpPrepared final : public PreparedSolve {
+ public:
+  using Qp = FileOcpQp<N>;
+  using S = Solver<Qp>;
+  static_assert(QpSolver<S>, "a registry entry must satisfy legqp::QpSolver");
+
+  OcpPrepared(std::shared_ptr<const Qp> qp, const typename S::Settings& settings, const RunOptions& o)
+      : original_(std::move(qp)),
+        solver_(std::make_unique<S>(settings)),
+        sol_(std::make_unique<typename S::Solution>()),
+        warm_(o.warm) {
+    target_ = original_.get();
+    if (warm_) {
+      const SolveInfo first = solver_->solve(*original_, *sol_, WarmStart::kNone);
+      warm_from_ = first.status;
+      start_ = std::make_unique<typename S::Solution>(*sol_);
+      auto perturbed = std::make_unique<Qp>(*original_);
+      perturb_relative(perturbed->template stage<0>().b, o.warm_perturb);
+      perturbed_ = std::move(perturbed);
+      target_ = perturbed_.get();
+    }
+  }
+  void reset() noexcept override {
+    if (warm_) *sol_ = *start_;
+  }
+  SolveInfo solve() noexcept override {
+    return solver_->solve(*target_, *sol_, warm_ ? WarmStart::kPrimalDual : WarmStart::kNone);
+  }
+  void evaluate(const SolveInfo& info, RunResult& out) const override {
+    out.status = info.status;
+    out.iterations = info.iterations;
+    out.objective = legqp::objective(*target_, *sol_);
+    out.kkt = legqp::kkt_residual(*target_, *sol_);
+    out.N = N;
+    out.np = N;
+    out.warm_start_from = warm_from_;
+  }
+
+ private:
+  std::shared_ptr<const Qp> original_;
+  std::unique_ptr<const Qp> perturbed_;
+  const Qp* target_ = nullptr;
+  std::unique_ptr<S> solver_;
+  std::unique_ptr<typename S::Solution> sol_, start_;
+  bool warm_ = false;
+  Status warm_from_ = Status::kNotRun;
+};
+
+/// A dense solver template on a runtime-sized dense file.
+template <template <class> class Solver>
+class DensePrepared final : public PreparedSolve {
+ public:
+  using Qp = io::DynamicDenseQp;
+  using S = Solver<Qp>;
+  static_assert(QpSolver<S>, "a registry entry must satisfy legqp::QpSolver");
+
+  DensePrepared(std::shared_ptr<const io::DenseFile> file, const typename S::Settings& settings, const RunOptions& o)
+      : file_(std::move(file)),
+        target_(file_->qp),
+        solver_(std::make_unique<S>(target_.nv(), target_.neq(), target_.nin(), settings)),
+        sol_(target_.nv(), target_.neq(), target_.nin()),
+        start_(sol_),
+        warm_(o.warm) {
+    if (warm_) {
+      warm_from_ = solver_->solve(target_, sol_, WarmStart::kNone).status;
+      start_ = sol_;
+      perturb_relative(target_.g, o.warm_perturb);
+    }
+  }
+  void reset() noexcept override {
+    if (warm_) sol_ = start_;  // same sizes: Eigen copies without allocating
+  }
+  SolveInfo solve() noexcept override {
+    return solver_->solve(target_, sol_, warm_ ? WarmStart::kPrimalDual : WarmStart::kNone);
+  }
+  void evaluate(const SolveInfo& info, RunResult& out) const override {
+    out.status = info.status;
+    out.iterations = info.iterations;
+    out.objective = legqp::objective(target_, sol_.x) + file_->constant;
+    out.kkt = legqp::kkt_residual(target_, sol_);
+    out.N = 0;
+    out.np = 0;
+    out.warm_start_from = warm_from_;
+  }
+
+ private:
+  std::shared_ptr<const io::DenseFile> file_;
+  Qp target_;  // a copy: the warm run perturbs it
+  std::unique_ptr<S> solver_;
+  io::DynamicDenseSolution sol_, start_;
+  bool warm_ = false;
+  Status warm_from_ = Status::kNotRun;
+};
+
+}  // namespace detail
+
+/// An entry for an OCP solver template `Solver<OcpQp<L>>` constructed from its Settings.
+template <template <class> class Solver, class Settings>
+SolverEntry ocp_solver_entry(std::string name, std::string description, Settings base) {
+  SolverEntry e;
+  e.name = name;
+  e.description = std::move(description);
+  e.takes_ocp = true;
+  e.prepare = [name, base](const ProblemInstance& p, const RunOptions& o,
+                           std::string& err) -> std::unique_ptr<PreparedSolve> {
+    if (!p.is_ocp()) {
+      err = "solver '" + name + "' takes OCP problems (--ocp), not dense ones";
+      return nullptr;
+    }
+    if (o.np >= 0 && o.np != p.N) {
+      err = "solver '" + name + "': --np " + std::to_string(o.np) +
+            " needs partial condensing, which this build does not have yet (use --np " + std::to_string(p.N) +
+            " or leave it out)";
+      return nullptr;
+    }
+    Settings s = base;
+    if (!apply_options(s, o, name, err)) return nullptr;
+    std::unique_ptr<PreparedSolve> out;
+    with_horizon(p.N, [&](auto h) {
+      constexpr int n = decltype(h)::value;
+      out = std::make_unique<detail::OcpPrepared<Solver, n>>(std::get<std::shared_ptr<const FileOcpQp<n>>>(p.data),
+                                                               s, o);
+    });
+    return out;
+  };
+  return e;
+}
+
+/// An entry for a dense solver template `Solver<DenseQp<...>>` constructed as `Solver(nv, neq, nin, settings)`.
+template <template <class> class Solver, class Settings>
+SolverEntry dense_solver_entry(std::string name, std::string description, Settings base) {
+  SolverEntry e;
+  e.name = name;
+  e.description = std::move(description);
+  e.takes_dense = true;
+  e.prepare = [name, base](const ProblemInstance& p, const RunOptions& o,
+                           std::string& err) -> std::unique_ptr<PreparedSolve> {
+    if (!p.is_dense()) {
+      err = "solver '" + name + "' takes dense problems (--dense); OCP files need full condensing first";
+      return nullptr;
+    }
+    Settings s = base;
+    if (!apply_options(s, o, name, err)) return nullptr;
+    return std::make_unique<detail::DensePrepared<Solver>>(std::get<std::shared_ptr<const io::DenseFile>>(p.data), s,
+                                                           o);
+  };
+  return e;
+}
+
+/// Builds the table. Order is the order of --list and of the benchmark table.
+inline std::vector<SolverEntry> make_registry() {
+  std::vector<SolverEntry> registry;
+  for (IpmMode m : {IpmMode::kSpeedAbs, IpmMode::kSpeed, IpmMode::kBalance, IpmMode::kRobust}) {
+    const std::string mode(to_string(m));
+    registry.push_back(ocp_solver_entry<RiccatiIpm>("ipm:" + mode,
+                                                    "Riccati interior point, HPIPM's " + mode + " mode defaults",
+                                                    IpmSettings::for_mode(m)));
+  }
+  return registry;
+}
+
+/// The table, built once.
+inline const std::vector<SolverEntry>& solver_registry() {
+  static const std::vector<SolverEntry> registry = make_registry();
+  return registry;
+}
+
+/// The entry of a name, or null.
+inline const SolverEntry* find_solver(std::string_view name) {
+  for (const auto& e : solver_registry())
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+/// Every registered name, comma-separated (for messages).
+inline std::string solver_names() {
+  std::string s;
+  for (const auto& e : solver_registry()) s += (s.empty() ? "" : ", ") + e.name;
+  return s;
+}
+
+/// Median and 90th percentile (nearest rank) of samples; 0 for none. Sorts its argument.
+struct SampleStats {
+  double median = 0.0, p90 = 0.0, min = 0.0;
+};
+inline SampleStats sample_stats(std::vector<double>& v) {
+  SampleStats s;
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  s.median = n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  s.p90 = v[std::min(n - 1, static_cast<std::size_t>(std::ceil(0.9 * static_cast<double>(n))) - 1)];
+  s.min = v.front();
+  return s;
+}
+
+/// Times `repeat` solves of a prepared run (reset untimed, solve timed); fills `out` from the last one.
+/// Returns the per-solve wall times in microseconds.
+inline std::vector<double> time_solves(PreparedSolve& run, int repeat, RunResult& out) {
+  std::vector<double> times_us;
+  times_us.reserve(static_cast<std::size_t>(repeat));
+  SolveInfo info;
+  for (int i = 0; i < repeat; ++i) {
+    run.reset();
+    Stopwatch clock;
+    info = run.solve();
+    times_us.push_back(clock.elapsed() * 1e6);
+  }
+  run.evaluate(info, out);
+  return times_us;
+}
+
+}  // namespace legqp::tools
