@@ -149,7 +149,8 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
       const double xn = x_.head(n).template lpNorm<Eigen::Infinity>();
       if (!(dx <= settings_.eta_prox * std::max(1.0, xn))) {
         // A step that does not shrink may follow a recession direction: check it before going on.
-        if (dx >= 0.5 * dx_prev && unbounded_direction(qp)) {
+        dx_prev_.head(n) = x_.head(n) - xc_.head(n);
+        if (dx >= 0.5 * dx_prev && red_.is_recession_direction(dx_prev_, tmp_)) {
           st = Status::kDualInfeasible;
           break;
         }
@@ -158,7 +159,6 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
           break;
         }
         dx_prev = dx;
-        dx_prev_.head(n) = x_.head(n) - xc_.head(n);
         xc_.head(n) = x_.head(n);
         continue;
       }
@@ -347,17 +347,10 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
   // Working set from the multipliers of a solution (first solve with kPrimalDual).
   void keep_from_solution(const Solution& sol) noexcept {
     nkeep_ = 0;
-    const int neq = red_.neq(), nin = red_.nin(), nv = red_.nv();
     const int cap = static_cast<int>(keep_mu_.size());
-    for (int r = 0; r < neq && nkeep_ < cap; ++r) push_keep(r, detail::DasSide::kEqual, sol.y[r]);
-    for (int r = 0; r < nin && nkeep_ < cap; ++r) {
-      if (sol.lam_ug[r] > 0.0) push_keep(neq + r, detail::DasSide::kUpper, sol.lam_ug[r]);
-      else if (sol.lam_lg[r] > 0.0) push_keep(neq + r, detail::DasSide::kLower, sol.lam_lg[r]);
-    }
-    for (int j = 0; j < nv && nkeep_ < cap; ++j) {
-      if (sol.lam_ub[j] > 0.0) push_keep(neq + nin + j, detail::DasSide::kUpper, sol.lam_ub[j]);
-      else if (sol.lam_lb[j] > 0.0) push_keep(neq + nin + j, detail::DasSide::kLower, sol.lam_lb[j]);
-    }
+    red_.for_each_active(sol, [&](int con, detail::DasSide side, double mu) {
+      if (nkeep_ < cap) push_keep(con, side, mu);
+    });
   }
   void push_keep(int con, detail::DasSide side, double mu) noexcept {
     keep_con_[nkeep_] = con;
@@ -486,55 +479,15 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
     }
   }
 
-  // ---- proximal loop helpers ---------------------------------------------------------------------------------
-  // True when d = x_k+1 - x_k is a recession direction along which the objective decreases without bound:
-  // H d ~ 0, g'd < 0, A d ~ 0, and d keeps every finite side satisfied.
-  bool unbounded_direction(const Problem& qp) noexcept {
-    const int n = red_.nf();
-    const double dn = (x_.head(n) - xc_.head(n)).template lpNorm<Eigen::Infinity>();
-    if (!(dn > 0.0) || !std::isfinite(dn)) return false;
-    tmp_.head(n) = (x_.head(n) - xc_.head(n)) / dn;
-    const double tol = 1e-7;
-    double hmax = 1.0;
-    for (int j = 0; j < n; ++j) hmax = std::max(hmax, std::abs(red_.H(j, j)));
-    for (int r = 0; r < n; ++r)
-      if (std::abs(red_.H.row(r).head(n).dot(tmp_.head(n))) > tol * hmax) return false;
-    if (!(red_.g.head(n).dot(tmp_.head(n)) < -tol)) return false;
-    for (int i = 0; i < red_.nrows(); ++i) {
-      const double ad = red_.row_dot(i, tmp_);
-      const double sc = tol / red_.inv_norm(i);
-      if (finite_lower(red_.lower(i)) && ad < -sc) return false;
-      if (finite_upper(red_.upper(i)) && ad > sc) return false;
-    }
-    (void)qp;
-    return true;
-  }
-
   // ---- output --------------------------------------------------------------------------------------------------
   void write_solution(const Problem& qp, Solution& sol) noexcept {
-    const int n = red_.nf();
     red_.expand_x(x_, sol.x);
     sol.y.setZero();
     sol.lam_lg.setZero();
     sol.lam_ug.setZero();
     sol.lam_lb.setZero();
     sol.lam_ub.setZero();
-    const int neq = red_.neq(), nin = red_.nin();
-    for (int s = 0; s < q_; ++s) {
-      const int con = ws_con_[s];
-      const double mu = lam_[s] / wnorm_[s];  // multiplier of a_i x <= / >= bound in the original rows
-      if (con < neq) {
-        sol.y[con] = mu;
-      } else if (con < neq + nin) {
-        if (mu > 0.0) sol.lam_ug[con - neq] = mu;
-        else sol.lam_lg[con - neq] = -mu;
-      } else {
-        const int j = red_.free_var(red_.bound_var(con));
-        if (mu > 0.0) sol.lam_ub[j] = mu;
-        else sol.lam_lb[j] = -mu;
-      }
-    }
-    (void)n;
+    for (int s = 0; s < q_; ++s) red_.scatter_multiplier(ws_con_[s], lam_[s] / wnorm_[s], sol);
     red_.fixed_multipliers(qp, sol);
   }
 

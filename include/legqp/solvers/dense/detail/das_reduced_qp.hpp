@@ -262,6 +262,58 @@ class DasReducedQp {
     }
   }
 
+  /// \brief Stores the multiplier mu of row i (reduced numbering) into sol: mu is the multiplier of a_i x in
+  /// the Lagrangian 1/2 x'Hx + g'x + mu (a_i x - bound), so mu > 0 acts on the upper side, mu < 0 on the lower.
+  template <class Sol>
+  void scatter_multiplier(int i, double mu, Sol& sol) const noexcept {
+    if (i < neq_) {
+      sol.y[i] = mu;
+    } else if (i < neq_ + nin_) {
+      (mu > 0.0 ? sol.lam_ug[i - neq_] : sol.lam_lg[i - neq_]) = std::abs(mu);
+    } else {
+      const int j = free_[i - neq_ - nin_];
+      (mu > 0.0 ? sol.lam_ub[j] : sol.lam_lb[j]) = std::abs(mu);
+    }
+  }
+
+  /// \brief Calls f(original index, side, multiplier >= 0 (free sign for equalities)) for every equality row and
+  /// every row or bound with a positive multiplier in sol: the working set a solution describes.
+  template <class Sol, class F>
+  void for_each_active(const Sol& sol, F&& f) const {
+    for (int r = 0; r < neq_; ++r) f(r, DasSide::kEqual, sol.y[r]);
+    for (int r = 0; r < nin_; ++r) {
+      if (sol.lam_ug[r] > 0.0) f(neq_ + r, DasSide::kUpper, sol.lam_ug[r]);
+      else if (sol.lam_lg[r] > 0.0) f(neq_ + r, DasSide::kLower, sol.lam_lg[r]);
+    }
+    for (int j = 0; j < nv_; ++j) {
+      if (sol.lam_ub[j] > 0.0) f(neq_ + nin_ + j, DasSide::kUpper, sol.lam_ub[j]);
+      else if (sol.lam_lb[j] > 0.0) f(neq_ + nin_ + j, DasSide::kLower, sol.lam_lb[j]);
+    }
+  }
+
+  /// \brief True when d (free variables) is a direction of unbounded descent: H d ~ 0, g'd < 0, A d ~ 0 and d
+  /// keeps every finite side satisfied (tolerance relative to ||d||_inf). `work` is scratch of size nv.
+  template <class V, class W>
+  bool is_recession_direction(const V& d, W& work) const noexcept {
+    const int n = nf_;
+    const double dn = d.head(n).template lpNorm<Eigen::Infinity>();
+    if (!(dn > 0.0) || !std::isfinite(dn)) return false;
+    work.head(n) = d.head(n) / dn;
+    constexpr double tol = 1e-7;
+    double hmax = 1.0;
+    for (int j = 0; j < n; ++j) hmax = std::max(hmax, std::abs(H(j, j)));
+    for (int r = 0; r < n; ++r)
+      if (std::abs(H.row(r).head(n).dot(work.head(n))) > tol * hmax) return false;
+    if (!(g.head(n).dot(work.head(n)) < -tol)) return false;
+    for (int i = 0; i < nrows(); ++i) {
+      const double ad = row_dot(i, work);
+      const double sc = tol / inv_norm(i);
+      if (finite_lower(lower(i)) && ad < -sc) return false;
+      if (finite_upper(upper(i)) && ad > sc) return false;
+    }
+    return true;
+  }
+
   /// Maps a constraint index to the original bound index of its free variable.
   [[nodiscard]] int free_var(int r) const noexcept { return free_[r]; }
   /// Reduced index of original variable j, or -1 when it is fixed.
