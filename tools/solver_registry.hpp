@@ -21,6 +21,8 @@
 #include "legqp/core/timer.hpp"
 #include "legqp/qp/dense_qp.hpp"
 #include "legqp/qp/kkt.hpp"
+#include "legqp/solvers/dense/dual_active_set.hpp"
+#include "legqp/solvers/dense/prox_alm.hpp"
 #include "legqp/solvers/ipm_settings.hpp"
 #include "legqp/solvers/ocp/riccati_ipm.hpp"
 #include "problem_instance.hpp"
@@ -81,15 +83,32 @@ struct SolverEntry {
   PrepareFn prepare;
 };
 
+/// For solvers without a polishing step: true unless --polish was asked for.
+inline bool refuse_polish(const RunOptions& o, const std::string& name, std::string& err) {
+  if (!o.polish) return true;
+  err = "solver '" + name + "' has no polishing step (--polish)";
+  return false;
+}
+
 /// Applies the generic options to interior-point settings. A new Settings type gets its own overload.
 inline bool apply_options(IpmSettings& s, const RunOptions& o, const std::string& name, std::string& err) {
   if (o.tol > 0.0) s.tol_stat = s.tol_eq = s.tol_ineq = s.tol_comp = o.tol;
   if (o.max_iter > 0) s.max_iter = o.max_iter;
-  if (o.polish) {
-    err = "solver '" + name + "' has no polishing step (--polish)";
-    return false;
-  }
-  return true;
+  return refuse_polish(o, name, err);
+}
+
+/// Generic options for the dual active-set settings: --tol is DAQP's primal tolerance.
+inline bool apply_options(DualActiveSetSettings& s, const RunOptions& o, const std::string& name, std::string& err) {
+  if (o.tol > 0.0) s.primal_tol = o.tol;
+  if (o.max_iter > 0) s.iter_limit = o.max_iter;
+  return refuse_polish(o, name, err);
+}
+
+/// Generic options for the proximal ALM settings: --tol is ProxQP's eps_abs.
+inline bool apply_options(ProxAlmSettings& s, const RunOptions& o, const std::string& name, std::string& err) {
+  if (o.tol > 0.0) s.eps_abs = o.tol;
+  if (o.max_iter > 0) s.max_iter = o.max_iter;
+  return refuse_polish(o, name, err);
 }
 
 namespace detail {
@@ -211,6 +230,10 @@ SolverEntry ocp_solver_entry(std::string name, std::string description, Settings
       err = "solver '" + name + "' takes OCP problems (--ocp), not dense ones";
       return nullptr;
     }
+    if (o.np > p.N) {
+      err = "--np " + std::to_string(o.np) + " is more blocks than the horizon has: at most N = " + std::to_string(p.N);
+      return nullptr;
+    }
     if (o.np >= 0 && o.np != p.N) {
       err = "solver '" + name + "': --np " + std::to_string(o.np) +
             " needs partial condensing, which this build does not have yet (use --np " + std::to_string(p.N) +
@@ -260,6 +283,10 @@ inline std::vector<SolverEntry> make_registry() {
                                                     "Riccati interior point, HPIPM's " + mode + " mode defaults",
                                                     IpmSettings::for_mode(m)));
   }
+  registry.push_back(dense_solver_entry<DualActiveSet>("dual-active-set", "dual active set (DAQP-class), DAQP defaults",
+                                                       DualActiveSetSettings{}));
+  registry.push_back(dense_solver_entry<ProxAlm>("prox-alm", "proximal augmented Lagrangian (ProxQP-class), ProxQP defaults",
+                                                 ProxAlmSettings{}));
   return registry;
 }
 

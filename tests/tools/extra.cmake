@@ -66,6 +66,16 @@ if(TARGET legqp-solve)
     set_tests_properties(tools.cli.N${n}.warm PROPERTIES LABELS tools
                          PASS_REGULAR_EXPRESSION "\"status\":\"solved\".*\"warm\":true")
   endforeach()
+  # Dense solvers on the condensed MPC files and a Maros-Meszaros problem.
+  set(dense_dir ${LEGQP_SHARED_DIR}/data/dense)
+  foreach(solver dual-active-set prox-alm)
+    foreach(file ${dense_dir}/QUADMPC_N10.txt ${LEGQP_SHARED_DIR}/data/maros/HS21.txt)
+      get_filename_component(stem ${file} NAME_WE)
+      add_test(NAME tools.cli.${solver}.${stem} COMMAND ${cli} --dense ${file} --solver ${solver})
+      set_tests_properties(tools.cli.${solver}.${stem} PROPERTIES LABELS tools PASS_REGULAR_EXPRESSION "\"status\":\"solved\"")
+    endforeach()
+  endforeach()
+
   # Errors: a non-zero exit, nothing on stdout, and a message on stderr that names the problem.
   set(bad_dir ${CMAKE_CURRENT_SOURCE_DIR}/tools/data)
   set(n10 ${ocp_dir}/qp_N10.json)
@@ -77,7 +87,11 @@ if(TARGET legqp-solve)
       "unknown_solver|unknown solver 'ipm:fastest'|--ocp;${n10};--solver;ipm:fastest"
       "unknown_option|unknown option '--frobnicate'|--ocp;${n10};--solver;ipm:speed;--frobnicate"
       "bad_number|--repeat|--ocp;${n10};--solver;ipm:speed;--repeat;many"
-      "no_problem|--ocp or --dense|--solver;ipm:speed")
+      "no_problem|--ocp or --dense|--solver;ipm:speed"
+      "ocp_solver_on_dense|takes OCP problems|--dense;${LEGQP_SHARED_DIR}/data/dense/QUADMPC_N10.txt;--solver;ipm:speed"
+      "dense_solver_on_ocp|takes dense problems|--ocp;${n10};--solver;dual-active-set"
+      "np_too_large|at most N = 10|--ocp;${n10};--solver;ipm:speed;--np;11"
+      "polish_unsupported|no polishing step|--ocp;${n10};--solver;ipm:speed;--polish")
     string(REPLACE "|" ";" fields "${case}")
     list(POP_FRONT fields name expect)
     string(REPLACE ";" "|" args "${fields}")
