@@ -1,0 +1,356 @@
+// Google Benchmark harness over the solver registry: every registered solver on the reference MPC problems
+// (../shared/data/ocp for OCP solvers, their fully condensed forms in ../shared/data/dense for dense solvers),
+// for each compiled horizon, cold and warm. Prints a summary table next to the peers' published times and
+// writes it as CSV and JSON. Method: docs/benchmarks.md.
+//
+// Own options (before Google Benchmark's --benchmark_* ones):
+//   --scenario NAME     reference (default; the only one so far)
+//   --shared DIR        the ../shared folder (default: the one the build was configured with)
+//   --results DIR       where the table goes (default: results)
+//   --solvers A,B       registry names or prefixes to run (default: all)
+//   --horizons 10,20    horizons to run (default: every compiled one)
+//   --np K,L            condensing blocks for OCP solvers (default: N, the sparse problem)
+//   --starts cold,warm  which starts to run (default: both)
+
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "reference_times.hpp"
+#include "solver_registry.hpp"
+
+#ifndef LEGQP_SHARED_DIR
+#error "LEGQP_SHARED_DIR must be defined by the build"
+#endif
+
+namespace {
+
+namespace tools = legqp::tools;
+
+/// \brief One benchmark row: a registry entry on one problem with one set of run options.
+struct Row {
+  std::string solver;  // registry name
+  std::string mode;    // what follows ':' in the name, plus a variant label
+  std::string problem;
+  int N = 0;  // horizon of the problem (dense files: the horizon they condense)
+  bool dense = false;  // a dense (fully condensed) problem file
+  int max_iter = 0;
+  tools::RunOptions options;
+  std::unique_ptr<tools::PreparedSolve> run;
+  // Filled by the benchmark.
+  bool ran = false;
+  std::vector<double> samples_us;
+  tools::SampleStats stats;
+  tools::RunResult result;
+  std::int64_t solves = 0;
+};
+
+/// Extra option variants of some entries, each a row of its own: HPIPM's SPEED_ABS is published both with its
+/// default 15-iteration limit (which stops unconverged here) and with iter_max 30.
+struct Variant {
+  const char* solver;
+  const char* label;
+  int max_iter;
+};
+constexpr Variant kVariants[] = {{"ipm:speed_abs", "it30", 30}};
+
+struct Config {
+  std::string scenario = "reference";
+  std::string shared = LEGQP_SHARED_DIR;
+  std::string results = "results";
+  std::vector<std::string> solvers;
+  std::vector<int> horizons;
+  std::vector<int> nps;
+  bool cold = true, warm = true;
+};
+
+[[noreturn]] void fail(const std::string& msg) {
+  std::cerr << "legqp_bench_ocp: " << msg << "\n";
+  std::exit(2);
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+std::vector<int> split_ints(const std::string& opt, const std::string& s) {
+  std::vector<int> out;
+  for (const auto& item : split(s)) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (*end != '\0' || v < 0) fail(opt + " expects non-negative integers, got '" + item + "'");
+    out.push_back(static_cast<int>(v));
+  }
+  return out;
+}
+
+// Takes our options out of argv, leaving Google Benchmark's.
+Config parse_own_args(int& argc, char** argv) {
+  Config c;
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string opt = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) fail("option '" + opt + "' needs a value");
+      return argv[++i];
+    };
+    if (opt == "--scenario") {
+      c.scenario = value();
+    } else if (opt == "--shared") {
+      c.shared = value();
+    } else if (opt == "--results") {
+      c.results = value();
+    } else if (opt == "--solvers") {
+      c.solvers = split(value());
+    } else if (opt == "--horizons") {
+      c.horizons = split_ints(opt, value());
+    } else if (opt == "--np") {
+      c.nps = split_ints(opt, value());
+    } else if (opt == "--starts") {
+      const auto starts = split(value());
+      c.cold = c.warm = false;
+      for (const auto& s : starts) {
+        if (s == "cold") c.cold = true;
+        else if (s == "warm") c.warm = true;
+        else fail("--starts takes cold and/or warm, got '" + s + "'");
+      }
+    } else if (opt.rfind("--benchmark_", 0) == 0 || opt == "--help") {
+      argv[kept++] = argv[i];
+    } else {
+      fail("unknown option '" + opt + "'");
+    }
+  }
+  argc = kept;
+  return c;
+}
+
+bool selected(const Config& c, const std::string& name) {
+  if (c.solvers.empty()) return true;
+  for (const auto& s : c.solvers)
+    if (name.rfind(s, 0) == 0) return true;
+  return false;
+}
+
+std::string mode_of(const std::string& name) {
+  const auto colon = name.find(':');
+  return colon == std::string::npos ? "default" : name.substr(colon + 1);
+}
+
+std::string family_of(const std::string& name) { return name.substr(0, name.find(':')); }
+
+// The problems of the reference scenario, one per compiled (and selected) horizon.
+std::vector<tools::ProblemInstance> load_reference(const Config& c, bool dense) {
+  std::vector<tools::ProblemInstance> out;
+  std::vector<int> horizons = c.horizons;
+  if (horizons.empty()) horizons = {10, 20};
+  for (int n : horizons) {
+    if (!tools::CompiledHorizons::contains(n)) fail("horizon " + std::to_string(n) + " is not compiled in");
+    tools::ProblemInstance p;
+    std::string err;
+    const bool ok = dense ? tools::load_dense_instance(c.shared + "/data/dense/QUADMPC_N" + std::to_string(n) + ".txt", p, err)
+                          : tools::load_ocp_instance(c.shared + "/data/ocp/qp_N" + std::to_string(n) + ".json", p, err);
+    if (!ok) fail(err);
+    if (dense) p.name = "QUADMPC_N" + std::to_string(n);
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+int horizon_of(const tools::ProblemInstance& p) {
+  // Dense reference files are named after the horizon they condense.
+  if (p.N > 0) return p.N;
+  const auto pos = p.name.rfind('N');
+  return pos == std::string::npos ? 0 : std::atoi(p.name.c_str() + pos + 1);
+}
+
+void bench_row(benchmark::State& state, Row* row) {
+  row->samples_us.clear();
+  legqp::SolveInfo info;
+  for (auto _ : state) {
+    row->run->reset();  // untimed: UseManualTime counts only the interval below
+    legqp::Stopwatch clock;
+    info = row->run->solve();
+    const double s = clock.elapsed();
+    benchmark::DoNotOptimize(info);
+    state.SetIterationTime(s);
+    row->samples_us.push_back(s * 1e6);
+  }
+  row->run->evaluate(info, row->result);
+  row->stats = tools::sample_stats(row->samples_us);
+  row->solves = static_cast<std::int64_t>(row->samples_us.size());
+  row->ran = true;
+  state.counters["median_us"] = row->stats.median;
+  state.counters["p90_us"] = row->stats.p90;
+  state.counters["iterations"] = row->result.iterations;
+  state.counters["kkt"] = row->result.kkt.max();
+  state.counters["solved"] = row->result.status == legqp::Status::kSolved ? 1.0 : 0.0;
+  state.SetLabel(std::string(legqp::to_string(row->result.status)));
+}
+
+std::string machine_name() {
+  std::ifstream f("/proc/cpuinfo");
+  for (std::string line; std::getline(f, line);)
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown CPU";
+}
+
+std::string fmt(double v, int prec = 1) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", prec, v);
+  return buf;
+}
+
+std::string sci(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.1e", v);
+  return buf;
+}
+
+std::string start_of(const Row& r) { return r.options.warm ? "warm" : "cold"; }
+
+std::string np_of(const Row& r) { return r.result.N > 0 ? std::to_string(r.result.np) : "dense"; }
+
+std::string reference_of(const Row& r) {
+  return std::string(legqp::bench::reference_for(r.solver, r.max_iter, r.N, r.options.warm));
+}
+
+void print_table(const std::vector<std::unique_ptr<Row>>& rows, const std::string& machine) {
+  std::printf("\nlegqp on the reference MPC problems, %s (%u hardware threads); microseconds per solve\n",
+              machine.c_str(), std::thread::hardware_concurrency());
+  std::printf("%-16s %-14s %3s %5s %-5s %9s %9s %5s %8s %-15s | %s\n", "solver", "mode", "N", "Np", "start", "median",
+              "p90", "iters", "KKT", "status", "reference, measured ELSEWHERE (not legqp)");
+  for (const auto& r : rows) {
+    if (!r->ran) continue;
+    std::printf("%-16s %-14s %3d %5s %-5s %9s %9s %5d %8s %-15s | %s\n", family_of(r->solver).c_str(), r->mode.c_str(),
+                r->N, np_of(*r).c_str(), start_of(*r).c_str(), fmt(r->stats.median).c_str(), fmt(r->stats.p90).c_str(),
+                r->result.iterations, sci(r->result.kkt.max()).c_str(),
+                std::string(legqp::to_string(r->result.status)).c_str(), reference_of(*r).c_str());
+  }
+  std::printf("KKT: largest of legqp::kkt_residual's four inf-norms on the original problem solved. Reference column:\n"
+              "../shared/data/ocp/README.md (another machine, another day): compare only within one run.\n");
+}
+
+void write_results(const std::vector<std::unique_ptr<Row>>& rows, const Config& cfg, const std::string& machine) {
+  std::error_code ec;
+  std::filesystem::create_directories(cfg.results, ec);
+  if (ec) fail("cannot create '" + cfg.results + "': " + ec.message());
+  const std::string base = cfg.results + "/" + cfg.scenario;
+  std::ofstream csv(base + ".csv");
+  csv << "solver,mode,problem,N,Np,start,max_iter,median_us,p90_us,min_us,solves,iterations,status,kkt_stat,kkt_eq,"
+         "kkt_ineq,kkt_comp,objective,reference_elsewhere\n";
+  nlohmann::ordered_json doc;
+  doc["scenario"] = cfg.scenario;
+  doc["machine"] = machine;
+  doc["hardware_threads"] = std::thread::hardware_concurrency();
+  doc["reference_source"] = "../shared/data/ocp/README.md (measured on another machine; not legqp results)";
+  doc["rows"] = nlohmann::ordered_json::array();
+  for (const auto& r : rows) {
+    if (!r->ran) continue;
+    const auto& k = r->result.kkt;
+    const std::string status(legqp::to_string(r->result.status));
+    csv << r->solver << ',' << r->mode << ',' << r->problem << ',' << r->N << ',' << np_of(*r) << ',' << start_of(*r)
+        << ',' << r->max_iter << ',' << r->stats.median << ',' << r->stats.p90 << ',' << r->stats.min << ','
+        << r->solves << ',' << r->result.iterations << ',' << status << ',' << k.stat << ',' << k.eq << ',' << k.ineq
+        << ',' << k.comp << ',' << r->result.objective << ",\"" << reference_of(*r) << "\"\n";
+    nlohmann::ordered_json j;
+    j["solver"] = r->solver;
+    j["mode"] = r->mode;
+    j["problem"] = r->problem;
+    j["N"] = r->N;
+    j["np"] = r->result.np;
+    j["start"] = start_of(*r);
+    j["max_iter"] = r->max_iter;
+    j["median_us"] = r->stats.median;
+    j["p90_us"] = r->stats.p90;
+    j["min_us"] = r->stats.min;
+    j["solves"] = r->solves;
+    j["iterations"] = r->result.iterations;
+    j["status"] = status;
+    j["kkt"] = {{"stat", k.stat}, {"eq", k.eq}, {"ineq", k.ineq}, {"comp", k.comp}};
+    j["objective"] = r->result.objective;
+    j["reference_elsewhere"] = reference_of(*r);
+    doc["rows"].push_back(std::move(j));
+  }
+  std::ofstream(base + ".json") << doc.dump(2) << "\n";
+  std::printf("wrote %s.csv and %s.json\n", base.c_str(), base.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Config cfg = parse_own_args(argc, argv);
+  if (cfg.scenario != "reference")
+    fail("unknown scenario '" + cfg.scenario + "' (available: reference; closed-loop scenarios come later)");
+
+  const auto ocp_problems = load_reference(cfg, false);
+  const auto dense_problems = load_reference(cfg, true);
+
+  std::vector<std::unique_ptr<Row>> rows;
+  for (const auto& entry : tools::solver_registry()) {
+    if (!selected(cfg, entry.name)) continue;
+    std::vector<std::pair<std::string, int>> variants = {{"", 0}};
+    for (const auto& v : kVariants)
+      if (entry.name == v.solver) variants.emplace_back(v.label, v.max_iter);
+    const auto& problems = entry.takes_ocp ? ocp_problems : dense_problems;
+    for (const auto& p : problems) {
+      std::vector<int> nps = {-1};
+      if (entry.takes_ocp && !cfg.nps.empty()) nps = cfg.nps;
+      for (int np : nps)
+        for (const auto& [label, max_iter] : variants)
+          for (bool warm : {false, true}) {
+            if ((warm && !cfg.warm) || (!warm && !cfg.cold)) continue;
+            auto row = std::make_unique<Row>();
+            row->solver = entry.name;
+            row->mode = mode_of(entry.name) + (label.empty() ? "" : " " + label);
+            row->problem = p.name;
+            row->N = horizon_of(p);
+            row->dense = p.is_dense();
+            row->max_iter = max_iter;
+            row->options.warm = warm;
+            row->options.np = np;
+            row->options.max_iter = max_iter;
+            std::string err;
+            row->run = entry.prepare(p, row->options, err);
+            if (!row->run) {
+              std::cerr << "skipped " << entry.name << " on " << p.name << ": " << err << "\n";
+              continue;
+            }
+            rows.push_back(std::move(row));
+          }
+    }
+  }
+
+  for (auto& r : rows) {
+    const std::string structure =
+        r->dense ? "dense" : (r->options.np < 0 ? "sparse" : "Np" + std::to_string(r->options.np));
+    std::string name = cfg.scenario + "/" + r->solver + (r->max_iter > 0 ? "/it" + std::to_string(r->max_iter) : "") +
+                       "/" + r->problem + "/" + structure +
+                       "/" + start_of(*r);
+    Row* raw = r.get();
+    benchmark::RegisterBenchmark(name.c_str(), [raw](benchmark::State& st) { bench_row(st, raw); })
+        ->UseManualTime()
+        ->Unit(benchmark::kMicrosecond);
+  }
+
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  const std::string machine = machine_name();
+  print_table(rows, machine);
+  write_results(rows, cfg, machine);
+  return 0;
+}
