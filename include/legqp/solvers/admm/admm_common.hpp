@@ -1,0 +1,108 @@
+#pragma once
+/// \file admm_common.hpp
+/// \brief Pieces both ADMM solvers share: row classification, rho rules, Ruiz clipping, residual bookkeeping.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "legqp/core/numeric.hpp"
+#include "legqp/core/status.hpp"
+#include "legqp/solvers/admm_settings.hpp"
+
+namespace legqp::detail::admm {
+
+inline constexpr double kMinScaling = 1e-4;  // Ruiz norms below this are left alone (OSQP MIN_SCALING)
+inline constexpr double kMaxScaling = 1e4;   // and clipped above this (OSQP MAX_SCALING)
+inline constexpr double kEqTol = 1e-4;       // scaled |u - l| below this makes an equality row (OSQP RHO_TOL)
+inline constexpr double kDivTol = 1e-30;     // guards divisions by norms that may vanish
+
+/// Clipping of a Ruiz norm: tiny norms (empty rows or columns) leave the scale unchanged.
+inline double limit_scaling(double v) noexcept { return v < kMinScaling ? 1.0 : (v > kMaxScaling ? kMaxScaling : v); }
+
+/// How a constraint row is treated: no finite side, two-sided/one-sided inequality, or equality.
+enum class RowKind : std::uint8_t { kLoose, kIneq, kEq };
+
+/// Class of a row from its scaled bounds (absent sides are +-infinity).
+inline RowKind classify_row(double lo, double hi) noexcept {
+  const bool fl = std::isfinite(lo), fu = std::isfinite(hi);
+  if (!fl && !fu) return RowKind::kLoose;
+  if (fl && fu && hi - lo < kEqTol) return RowKind::kEq;
+  return RowKind::kIneq;
+}
+
+/// OSQP's rho of one row: rho_min for free rows, rho_eq_scale * rho for equalities.
+inline double row_rho(RowKind k, double rho, const AdmmSettings& s) noexcept {
+  switch (k) {
+    case RowKind::kLoose: return s.rho_min;
+    case RowKind::kEq: return s.rho_eq_scale * rho;
+    case RowKind::kIneq: break;
+  }
+  return rho;
+}
+
+/// A scaled bound kept as +-infinity when absent, so that projections and row classes need no threshold.
+inline double scaled_lower(double l, double e) noexcept { return finite_lower(l) ? e * l : -kInf; }
+inline double scaled_upper(double u, double e) noexcept { return finite_upper(u) ? e * u : kInf; }
+
+/// Residuals of one ADMM iterate: unscaled (termination) and scaled (rho estimate), each with its normaliser.
+struct Residuals {
+  double prim = 0, prim_norm = 0, dual = 0, dual_norm = 0;      // on the problem as given
+  double sprim = 0, sprim_norm = 0, sdual = 0, sdual_norm = 0;  // on the scaled problem
+  [[nodiscard]] bool finite() const noexcept {
+    return std::isfinite(prim) && std::isfinite(dual) && std::isfinite(prim_norm) && std::isfinite(dual_norm);
+  }
+  [[nodiscard]] bool converged(const AdmmSettings& s) const noexcept {
+    return prim <= s.eps_abs + s.eps_rel * prim_norm && dual <= s.eps_abs + s.eps_rel * dual_norm;
+  }
+};
+
+/// OSQP's rho estimate from the scaled residual ratio, clipped to [rho_min, rho_max].
+inline double rho_estimate(double rho, const Residuals& r, const AdmmSettings& s) noexcept {
+  const double p = r.sprim / (r.sprim_norm + kDivTol);
+  const double d = r.sdual / (r.sdual_norm + kDivTol);
+  const double est = rho * std::sqrt(p / (d + kDivTol));
+  return std::clamp(est, s.rho_min, s.rho_max);
+}
+
+/// True when an estimate is far enough from the current rho to pay for a refactorisation.
+inline bool rho_update_worth(double rho, double est, const AdmmSettings& s) noexcept {
+  return est > s.adaptive_rho_tolerance * rho || est < rho / s.adaptive_rho_tolerance;
+}
+
+/// Settings outside their meaningful range make the solve an invalid input.
+inline bool settings_valid(const AdmmSettings& s) noexcept {
+  return s.rho > 0 && s.sigma > 0 && s.alpha > 0 && s.alpha < 2 && s.eps_abs >= 0 && s.eps_rel >= 0 &&
+         s.eps_prim_inf >= 0 && s.eps_dual_inf >= 0 && s.max_iter >= 1 && s.rho_min > 0 && s.rho_max >= s.rho_min &&
+         s.rho_eq_scale > 0 && s.delta > 0 && s.adaptive_rho_tolerance >= 1 && std::isfinite(s.rho) &&
+         std::isfinite(s.sigma);
+}
+
+/// Polish's guess for one row: -1 lower side active, +1 upper side, 0 inactive (OSQP's rule on scaled values).
+inline int guess_active(RowKind k, double z, double y, double lo, double hi) noexcept {
+  if (k == RowKind::kEq) return -1;
+  if (std::isfinite(lo) && z - lo < -y) return -1;
+  if (std::isfinite(hi) && hi - z < y) return 1;
+  return 0;
+}
+
+/// Multiplier increment projected onto the polar of the bounds' recession cone (OSQP's certificate test).
+inline double project_certificate(double dy, double lo, double hi) noexcept {
+  if (!std::isfinite(hi)) dy = std::min(dy, 0.0);
+  if (!std::isfinite(lo)) dy = std::max(dy, 0.0);
+  return dy;
+}
+
+/// Support function term of [lo, hi] at a projected increment (absent sides contribute nothing there).
+inline double support_term(double dy, double lo, double hi) noexcept {
+  return dy > 0 ? hi * dy : (dy < 0 ? lo * dy : 0.0);
+}
+
+/// True when A*dx (one row, unscaled) stays in the recession cone of [lo, hi] within tol.
+inline bool in_recession_cone(double adx, double lo, double hi, double tol) noexcept {
+  if (std::isfinite(hi) && adx > tol) return false;
+  if (std::isfinite(lo) && adx < -tol) return false;
+  return true;
+}
+
+}  // namespace legqp::detail::admm

@@ -1,0 +1,1103 @@
+#pragma once
+/// \file ocp_admm.hpp
+/// \brief OSQP-class ADMM on the stage structure of an OcpQp; the x-update is a Riccati recursion whose
+/// factorisation is cached and reused while the matrices and rho stay the same.
+///
+/// Splitting: the dynamics are kept exact inside the x-update (an equality-constrained stage-wise QP, solved by
+/// Riccati), every other row (input and state boxes, general rows C x + D u) is an ADMM row with OSQP's
+/// projection, over-relaxation and dual update. With the dynamics as hard rows the x-update is OSQP's
+/// quasi-definite KKT system with an infinite rho on those rows, which a Riccati recursion solves in O(N).
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <tuple>
+#include <type_traits>
+
+#include "legqp/core/numeric.hpp"
+#include "legqp/core/solver.hpp"
+#include "legqp/core/status.hpp"
+#include "legqp/core/storage.hpp"
+#include "legqp/core/timer.hpp"
+#include "legqp/qp/ocp_qp.hpp"
+#include "legqp/solvers/admm/admm_common.hpp"
+#include "legqp/solvers/admm_settings.hpp"
+
+namespace legqp {
+namespace detail {
+
+// Largest |m(i, j)| of each column folded into out (loops, so that empty blocks need no special case).
+template <class M, class V>
+inline void fold_col_absmax(const M& m, V& out) noexcept {
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i) out[j] = std::max(out[j], std::abs(m(i, j)));
+}
+template <class M, class V>
+inline void fold_row_absmax(const M& m, V& out) noexcept {
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i) out[i] = std::max(out[i], std::abs(m(i, j)));
+}
+// dst += lhs * rhs for fixed-size blocks, any of whose sizes may be 0 (then there is nothing to add).
+template <class Dst, class L, class R>
+inline void mul_add(Dst&& dst, const L& lhs, const R& rhs) noexcept {
+  if constexpr (L::RowsAtCompileTime != 0 && L::ColsAtCompileTime != 0 && R::ColsAtCompileTime != 0)
+    dst.noalias() += lhs * rhs;
+}
+template <class V>
+inline double inf_norm(const V& v) noexcept {
+  double n = 0.0;
+  for (Eigen::Index i = 0; i < v.size(); ++i) n = std::max(n, std::abs(v[i]));
+  return n;
+}
+
+/// Per-stage workspace of OcpAdmm: the matrices last seen, the scaled problem, the iterates, scratch.
+/// Rows of a stage are ordered [input boxes, state boxes, general rows].
+template <class Shape>
+struct OcpAdmmStage {
+  static constexpr int nx = Shape::nx, nu = Shape::nu, nbx = Shape::nbx, nbu = Shape::nbu, ng = Shape::ng,
+                       nx_next = Shape::nx_next;
+  static constexpr int m = nbu + nbx + ng;
+  // Matrices of the last setup: a solve with equal matrices reuses the scaling and the factorisation.
+  Mat<nx_next, nx> A0 = Mat<nx_next, nx>::Zero();
+  Mat<nx_next, nu> B0 = Mat<nx_next, nu>::Zero();
+  Mat<nx, nx> Q0 = Mat<nx, nx>::Zero();
+  Mat<nu, nx> S0 = Mat<nu, nx>::Zero();
+  Mat<nu, nu> R0 = Mat<nu, nu>::Zero();
+  Mat<ng, nx> C0 = Mat<ng, nx>::Zero();
+  Mat<ng, nu> D0 = Mat<ng, nu>::Zero();
+  std::array<int, nbu> idxbu{};
+  std::array<int, nbx> idxbx{};
+  // Ruiz scaling: x = dx .* x_hat, u = du .* u_hat, scaled row = e .* row; edyn scales the dynamics rows.
+  Vec<nx> dx = Vec<nx>::Ones();
+  Vec<nu> du = Vec<nu>::Ones();
+  Vec<m> e = Vec<m>::Ones();
+  Vec<nx_next> edyn = Vec<nx_next>::Ones();
+  Vec<nx> ncx = Vec<nx>::Zero();
+  Vec<nu> ncu = Vec<nu>::Zero();
+  Vec<m> nrow = Vec<m>::Zero();
+  Vec<nx_next> ndyn = Vec<nx_next>::Zero();
+  // Scaled problem.
+  Mat<nx_next, nx> A = Mat<nx_next, nx>::Zero();
+  Mat<nx_next, nu> B = Mat<nx_next, nu>::Zero();
+  Vec<nx_next> b = Vec<nx_next>::Zero();
+  Mat<nx, nx> Q = Mat<nx, nx>::Zero();
+  Mat<nu, nx> S = Mat<nu, nx>::Zero();
+  Mat<nu, nu> R = Mat<nu, nu>::Zero();
+  Vec<nx> q = Vec<nx>::Zero();
+  Vec<nu> r = Vec<nu>::Zero();
+  Mat<ng, nx> C = Mat<ng, nx>::Zero();
+  Mat<ng, nu> D = Mat<ng, nu>::Zero();
+  Vec<nbu> abu = Vec<nbu>::Ones();  // coefficient of a box row after scaling
+  Vec<nbx> abx = Vec<nbx>::Ones();
+  Vec<m> lo = Vec<m>::Zero(), hi = Vec<m>::Zero();
+  Vec<m> rho = Vec<m>::Zero();
+  std::array<detail::admm::RowKind, m> kind{};
+  // Iterates (scaled) and scratch.
+  Vec<nx> x = Vec<nx>::Zero(), x_prev = Vec<nx>::Zero(), xt = Vec<nx>::Zero(), gx = Vec<nx>::Zero();
+  Vec<nu> u = Vec<nu>::Zero(), u_prev = Vec<nu>::Zero(), ut = Vec<nu>::Zero(), gu = Vec<nu>::Zero();
+  Vec<m> z = Vec<m>::Zero(), z_prev = Vec<m>::Zero(), y = Vec<m>::Zero(), y_prev = Vec<m>::Zero();
+  Vec<m> cx = Vec<m>::Zero(), dy = Vec<m>::Zero(), tmp = Vec<m>::Zero();
+  Vec<nx_next> bt = Vec<nx_next>::Zero(), pi = Vec<nx_next>::Zero(), pip = Vec<nx_next>::Zero();
+  // Polish: target of each active row and its weight 1/delta (0 when inactive).
+  Vec<m> target = Vec<m>::Zero(), rho_p = Vec<m>::Zero();
+  std::array<int, m> act{};
+};
+
+/// Cached Riccati factorisation of one stage: u = K x + kv, value function 1/2 x'P x + p'x.
+template <class Shape>
+struct OcpAdmmFactor {
+  static constexpr int nx = Shape::nx, nu = Shape::nu;
+  using Llt = std::conditional_t<(nu > 0), Eigen::LLT<Mat<nu, nu>>, char>;
+  Llt llt{};
+  Mat<nu, nx> K = Mat<nu, nx>::Zero();
+  Mat<nx, nx> P = Mat<nx, nx>::Zero();
+  Vec<nx> p = Vec<nx>::Zero();
+  Vec<nu> kv = Vec<nu>::Zero();
+};
+
+}  // namespace detail
+
+template <class Qp>
+class OcpAdmm;
+
+/// \brief OSQP's ADMM on an `OcpQp<Layout>` (any layout: sparse, partially condensed, x_0 given or eliminated).
+///
+/// The x-update solves the stage-wise KKT system by a Riccati recursion that is factorised once per rho and reused
+/// over iterations and over solves while A, B, Q, S, R, C, D, the box indices, the row classes and rho are unchanged
+/// (`SolveInfo::factorizations` counts refactorisations). Equality rows (lbu == ubu, lg == ug) take OSQP's rho_eq;
+/// x_0 is data. Ruiz scaling, adaptive rho, termination every `check_termination` iterations, primal/dual
+/// infeasibility certificates and an allocation-free polish are OSQP's. Multipliers follow HPIPM's signs:
+/// lam_u = max(y, 0), lam_l = max(-y, 0), and pi solves the state stationarity rows exactly.
+///
+/// \par Allocation
+/// none (all storage is part of the object; make it a member or put it on the heap for long horizons).
+template <class Layout>
+class OcpAdmm<OcpQp<Layout>> {
+ public:
+  using Problem = OcpQp<Layout>;
+  using Solution = OcpSolution<Layout>;
+  using Settings = AdmmSettings;
+
+  explicit OcpAdmm(const AdmmSettings& settings = {}) : settings_(settings), rho_(settings.rho) {}
+
+  Settings& settings() noexcept { return settings_; }
+  [[nodiscard]] const Settings& settings() const noexcept { return settings_; }
+  /// The rho the next warm-started solve begins with (the last adapted value).
+  [[nodiscard]] double rho() const noexcept { return rho_; }
+  /// True when the last solve's polish was accepted.
+  [[nodiscard]] bool polished() const noexcept { return polished_; }
+  /// Drops the cached scaling and factorisation (the next solve sets up from scratch).
+  void reset() noexcept {
+    setup_valid_ = false;
+    factor_valid_ = false;
+    rho_ = settings_.rho;
+  }
+
+  /// Solves `qp`. `ws = kPrimal` starts from sol's u, x; `kPrimalDual` also from its multipliers; both keep the
+  /// adapted rho of the previous solve. `kNone` starts from zero with `settings().rho`.
+  SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
+    Stopwatch clock;
+    SolveInfo info;
+    polished_ = false;
+    if (validate(qp) != Status::kSolved || !detail::admm::settings_valid(settings_)) {
+      info.status = Status::kInvalidInput;
+      info.solve_time_s = clock.elapsed();
+      return info;
+    }
+    if (!setup_valid_ || matrices_changed(qp)) {
+      copy_matrices(qp);
+      if (!stages_convex()) {
+        setup_valid_ = false;
+        info.status = Status::kNotConvex;
+        info.solve_time_s = clock.elapsed();
+        return info;
+      }
+      ruiz(qp);
+      scale_matrices();
+      setup_valid_ = true;
+      factor_valid_ = false;
+    }
+    const bool kinds_changed = scale_vectors(qp);
+    if (ws == WarmStart::kNone) rho_ = std::clamp(settings_.rho, settings_.rho_min, settings_.rho_max);
+    if (!factor_valid_ || kinds_changed || rho_ != rho_fact_ || settings_.sigma != sigma_fact_) {
+      set_rho_vector();
+      if (!refactor(info)) return fail(info, clock, Status::kNotConvex);
+    }
+    initialise(sol, ws);
+
+    const AdmmSettings& s = settings_;
+    const double alpha = s.alpha;
+    detail::admm::Residuals res;
+    Status status = Status::kMaxIterations;
+    int iter = 0;
+    for (iter = 1; iter <= s.max_iter; ++iter) {
+      admm_iteration(alpha);
+      const bool last = iter == s.max_iter;
+      const bool out_of_time = clock.exceeded(s.time_budget_s);
+      const bool check = last || out_of_time || (s.check_termination > 0 && iter % s.check_termination == 0);
+      const bool adapt = s.adaptive_rho && s.adaptive_rho_interval > 0 && iter % s.adaptive_rho_interval == 0;
+      if (check || adapt) {
+        res = residuals();
+        if (!res.finite()) {
+          status = Status::kNumericalFailure;
+          break;
+        }
+        if (check) {
+          if (res.converged(s)) {
+            status = Status::kSolved;
+            break;
+          }
+          if (primal_infeasible()) {
+            status = Status::kPrimalInfeasible;
+            break;
+          }
+          if (dual_infeasible()) {
+            status = Status::kDualInfeasible;
+            break;
+          }
+        }
+        if (out_of_time) {
+          status = Status::kTimeLimit;
+          break;
+        }
+        if (adapt) {
+          const double est = detail::admm::rho_estimate(rho_, res, s);
+          if (detail::admm::rho_update_worth(rho_, est, s)) {
+            rho_ = est;
+            set_rho_vector();
+            if (!refactor(info)) {
+              status = Status::kNumericalFailure;
+              break;
+            }
+          }
+        }
+      }
+    }
+    info.iterations = std::min(iter, s.max_iter);
+    if (status == Status::kSolved && s.polish) polish(info, res);
+    write_solution(qp, sol);
+    if (status == Status::kPrimalInfeasible || status == Status::kDualInfeasible ||
+        status == Status::kNumericalFailure)
+      rho_ = std::clamp(s.rho, s.rho_min, s.rho_max);  // the next solve restarts, as OSQP does
+    if (status == Status::kSolved && !sol.all_finite()) status = Status::kNumericalFailure;
+    info.status = status;
+    info.objective = objective(qp, sol);
+    info.res_stat = res.dual;
+    info.res_ineq = res.prim;
+    info.solve_time_s = clock.elapsed();
+    return info;
+  }
+
+ private:
+  template <class Shape>
+  using Stage = detail::OcpAdmmStage<Shape>;
+  template <class Shape>
+  using Factor = detail::OcpAdmmFactor<Shape>;
+  using Work = StageArray<Layout, detail::OcpAdmmStage>;
+  using Factors = StageArray<Layout, detail::OcpAdmmFactor>;
+  static constexpr int nx0 = Problem::nx0;
+
+  template <class T>
+  using Plain = std::remove_cv_t<std::remove_reference_t<T>>;
+
+  SolveInfo fail(SolveInfo& info, const Stopwatch& clock, Status st) noexcept {
+    factor_valid_ = false;
+    info.status = st;
+    info.solve_time_s = clock.elapsed();
+    return info;
+  }
+
+  // ---- setup: change detection, convexity, Ruiz scaling ----------------------------------------------------
+
+  bool matrices_changed(const Problem& qp) const noexcept {
+    bool changed = false;
+    for_each_stage(
+        [&](int, const auto& st, const auto& w) {
+          changed = changed || st.A != w.A0 || st.B != w.B0 || st.Q != w.Q0 || st.S != w.S0 || st.R != w.R0 ||
+                    st.C != w.C0 || st.D != w.D0 || st.idxbu != w.idxbu || st.idxbx != w.idxbx;
+        },
+        qp.stages, w_);
+    return changed;
+  }
+
+  void copy_matrices(const Problem& qp) noexcept {
+    for_each_stage(
+        [&](int, const auto& st, auto& w) {
+          w.A0 = st.A;
+          w.B0 = st.B;
+          w.Q0 = st.Q;
+          w.S0 = st.S;
+          w.R0 = st.R;
+          w.C0 = st.C;
+          w.D0 = st.D;
+          w.idxbu = st.idxbu;
+          w.idxbx = st.idxbx;
+        },
+        qp.stages, w_);
+  }
+
+  // Each stage's Hessian [R S; S' Q] must be positive semidefinite (on u alone where x_0 is data).
+  bool stages_convex() const noexcept {
+    bool ok = true;
+    for_each_stage(
+        [&](int k, const auto& w) {
+          using W = Plain<decltype(w)>;
+          constexpr int nx = W::nx, nu = W::nu, n = nx + nu;
+          if constexpr (n > 0) {
+            Mat<n, n> H;
+            H.template topLeftCorner<nu, nu>() = w.R0;
+            H.template topRightCorner<nu, nx>() = w.S0;
+            H.template bottomLeftCorner<nx, nu>() = w.S0.transpose();
+            H.template bottomRightCorner<nx, nx>() = w.Q0;
+            if (k == 0) {  // x_0 is data: only R_0 matters
+              H.template topRightCorner<nu, nx>().setZero();
+              H.template bottomLeftCorner<nx, nu>().setZero();
+              H.template bottomRightCorner<nx, nx>().setZero();
+            }
+            const double tol = 1e-9 * (1.0 + H.cwiseAbs().maxCoeff());
+            Eigen::LDLT<Mat<n, n>> ldlt(H);
+            for (int i = 0; i < n; ++i) ok = ok && ldlt.vectorD()[i] >= -tol;
+          }
+        },
+        w_);
+    return ok;
+  }
+
+  // OSQP's modified Ruiz equilibration of [[P, A'], [A, 0]] with A = [ADMM rows; dynamics rows], plus cost scaling.
+  void ruiz(const Problem& qp) noexcept {
+    c_ = 1.0;
+    for_each_stage(
+        [](int, auto& w) {
+          w.dx.setOnes();
+          w.du.setOnes();
+          w.e.setOnes();
+          w.edyn.setOnes();
+        },
+        w_);
+    for (int it = 0; it < settings_.scaling; ++it) {
+      // Column norms of the scaled [P; A] and row norms of the scaled A.
+      for_each_stage(
+          [&](int k, auto& w) {
+            using W = Plain<decltype(w)>;
+            constexpr int nbu = W::nbu, nbx = W::nbx, ng = W::ng;
+            w.ncu.setZero();
+            w.ncx.setZero();
+            w.nrow.setZero();
+            w.ndyn.setZero();
+            const bool free_x = k > 0;
+            detail::fold_col_absmax((c_ * w.du * w.du.transpose()).cwiseProduct(w.R0), w.ncu);
+            if (free_x) {
+              detail::fold_col_absmax((c_ * w.dx * w.dx.transpose()).cwiseProduct(w.Q0), w.ncx);
+              const Mat<W::nu, W::nx> Ss = (c_ * w.du * w.dx.transpose()).cwiseProduct(w.S0);
+              detail::fold_col_absmax(Ss, w.ncx);
+              detail::fold_col_absmax(Ss.transpose(), w.ncu);
+            }
+            for (int i = 0; i < nbu; ++i) {
+              const double v = w.e[i] * w.du[w.idxbu[i]];
+              w.ncu[w.idxbu[i]] = std::max(w.ncu[w.idxbu[i]], v);
+              w.nrow[i] = v;
+            }
+            for (int i = 0; i < nbx; ++i) {
+              const double v = w.e[nbu + i] * w.dx[w.idxbx[i]];
+              w.ncx[w.idxbx[i]] = std::max(w.ncx[w.idxbx[i]], v);
+              w.nrow[nbu + i] = v;
+            }
+            if constexpr (ng > 0) {
+              const Vec<ng> eg = w.e.template tail<ng>();
+              const Mat<ng, W::nu> Ds = (eg * w.du.transpose()).cwiseProduct(w.D0);
+              detail::fold_col_absmax(Ds, w.ncu);
+              Vec<ng> rn = Vec<ng>::Zero();
+              detail::fold_row_absmax(Ds, rn);
+              if (free_x) {
+                const Mat<ng, W::nx> Cs = (eg * w.dx.transpose()).cwiseProduct(w.C0);
+                detail::fold_col_absmax(Cs, w.ncx);
+                detail::fold_row_absmax(Cs, rn);
+              }
+              w.nrow.template tail<ng>() = rn;
+            }
+            const Mat<W::nx_next, W::nu> Bs = (w.edyn * w.du.transpose()).cwiseProduct(w.B0);
+            detail::fold_col_absmax(Bs, w.ncu);
+            detail::fold_row_absmax(Bs, w.ndyn);
+            if (free_x) {
+              const Mat<W::nx_next, W::nx> As = (w.edyn * w.dx.transpose()).cwiseProduct(w.A0);
+              detail::fold_col_absmax(As, w.ncx);
+              detail::fold_row_absmax(As, w.ndyn);
+            }
+          },
+          w_);
+      // The -I of row k on x_{k+1}.
+      for_each_step(
+          [&](int, auto cur, auto nxt) {
+            auto& w = std::get<0>(cur);
+            auto& wn = std::get<0>(nxt);
+            for (int i = 0; i < w.edyn.size(); ++i) {
+              const double v = w.edyn[i] * wn.dx[i];
+              w.ndyn[i] = std::max(w.ndyn[i], v);
+              wn.ncx[i] = std::max(wn.ncx[i], v);
+            }
+          },
+          w_);
+      for_each_stage(
+          [&](int k, auto& w) {
+            for (int i = 0; i < w.du.size(); ++i) w.du[i] /= std::sqrt(detail::admm::limit_scaling(w.ncu[i]));
+            if (k > 0)
+              for (int i = 0; i < w.dx.size(); ++i) w.dx[i] /= std::sqrt(detail::admm::limit_scaling(w.ncx[i]));
+            for (int i = 0; i < w.e.size(); ++i) w.e[i] /= std::sqrt(detail::admm::limit_scaling(w.nrow[i]));
+            for (int i = 0; i < w.edyn.size(); ++i) w.edyn[i] /= std::sqrt(detail::admm::limit_scaling(w.ndyn[i]));
+          },
+          w_);
+      // Cost scaling: mean column norm of the scaled P against the scaled gradient.
+      double sum = 0.0, qn = 0.0;
+      int count = 0;
+      for_each_stage(
+          [&](int k, auto& w, const auto& st) {
+            using W = Plain<decltype(w)>;
+            w.ncu.setZero();
+            w.ncx.setZero();
+            detail::fold_col_absmax((c_ * w.du * w.du.transpose()).cwiseProduct(w.R0), w.ncu);
+            qn = std::max(qn, detail::inf_norm((c_ * w.du.cwiseProduct(st.r)).eval()));
+            if (k > 0) {
+              detail::fold_col_absmax((c_ * w.dx * w.dx.transpose()).cwiseProduct(w.Q0), w.ncx);
+              const Mat<W::nu, W::nx> Ss = (c_ * w.du * w.dx.transpose()).cwiseProduct(w.S0);
+              detail::fold_col_absmax(Ss, w.ncx);
+              detail::fold_col_absmax(Ss.transpose(), w.ncu);
+              sum += w.ncx.sum();
+              count += W::nx;
+              qn = std::max(qn, detail::inf_norm((c_ * w.dx.cwiseProduct(st.q)).eval()));
+            }
+            sum += w.ncu.sum();
+            count += W::nu;
+          },
+          w_, qp.stages);
+      const double mean = count > 0 ? sum / count : 1.0;
+      const double measure = detail::admm::limit_scaling(std::max(mean, detail::admm::limit_scaling(qn)));
+      c_ /= measure;
+    }
+  }
+
+  void scale_matrices() noexcept {
+    for_each_stage(
+        [&](int, auto& w) {
+          using W = Plain<decltype(w)>;
+          constexpr int nbu = W::nbu, nbx = W::nbx, ng = W::ng;
+          w.R = (c_ * w.du * w.du.transpose()).cwiseProduct(w.R0);
+          w.S = (c_ * w.du * w.dx.transpose()).cwiseProduct(w.S0);
+          w.Q = (c_ * w.dx * w.dx.transpose()).cwiseProduct(w.Q0);
+          if constexpr (ng > 0) {
+            const Vec<ng> eg = w.e.template tail<ng>();
+            w.C = (eg * w.dx.transpose()).cwiseProduct(w.C0);
+            w.D = (eg * w.du.transpose()).cwiseProduct(w.D0);
+          }
+          for (int i = 0; i < nbu; ++i) w.abu[i] = w.e[i] * w.du[w.idxbu[i]];
+          for (int i = 0; i < nbx; ++i) w.abx[i] = w.e[nbu + i] * w.dx[w.idxbx[i]];
+        },
+        w_);
+    // Dynamics in the scaled variables: x_hat_{k+1} = (A x_k + B u_k + b) ./ dx_{k+1}.
+    for_each_step(
+        [&](int, auto cur, auto nxt) {
+          auto& w = std::get<0>(cur);
+          auto& wn = std::get<0>(nxt);
+          const auto inv = wn.dx.cwiseInverse().eval();
+          w.A = (inv * w.dx.transpose()).cwiseProduct(w.A0);
+          w.B = (inv * w.du.transpose()).cwiseProduct(w.B0);
+        },
+        w_);
+  }
+
+  // Scales gradients, offsets and bounds; classifies rows. True when a row changed class.
+  bool scale_vectors(const Problem& qp) noexcept {
+    bool changed = false;
+    for_each_stage(
+        [&](int, auto& w, const auto& st) {
+          using W = Plain<decltype(w)>;
+          constexpr int nbu = W::nbu, nbx = W::nbx, ng = W::ng;
+          w.r = c_ * w.du.cwiseProduct(st.r);
+          w.q = c_ * w.dx.cwiseProduct(st.q);
+          for (int i = 0; i < nbu; ++i) {
+            w.lo[i] = detail::admm::scaled_lower(st.lbu[i], w.e[i]);
+            w.hi[i] = detail::admm::scaled_upper(st.ubu[i], w.e[i]);
+          }
+          for (int i = 0; i < nbx; ++i) {
+            w.lo[nbu + i] = detail::admm::scaled_lower(st.lbx[i], w.e[nbu + i]);
+            w.hi[nbu + i] = detail::admm::scaled_upper(st.ubx[i], w.e[nbu + i]);
+          }
+          for (int i = 0; i < ng; ++i) {
+            w.lo[nbu + nbx + i] = detail::admm::scaled_lower(st.lg[i], w.e[nbu + nbx + i]);
+            w.hi[nbu + nbx + i] = detail::admm::scaled_upper(st.ug[i], w.e[nbu + nbx + i]);
+          }
+          for (int i = 0; i < W::m; ++i) {
+            const detail::admm::RowKind kd = detail::admm::classify_row(w.lo[i], w.hi[i]);
+            changed = changed || kd != w.kind[i];
+            w.kind[i] = kd;
+          }
+        },
+        w_, qp.stages);
+    for_each_step(
+        [&](int, auto cur, auto nxt) {
+          auto& w = std::get<0>(cur);
+          const auto& st = std::get<1>(cur);
+          auto& wn = std::get<0>(nxt);
+          w.b = st.b.cwiseQuotient(wn.dx);
+          w.bt = w.b;
+        },
+        w_, qp.stages);
+    if constexpr (nx0 > 0) x0_ = qp.x0;
+    return changed || !kinds_valid_;
+  }
+
+  void set_rho_vector() noexcept {
+    for_each_stage(
+        [&](int, auto& w) {
+          for (int i = 0; i < w.rho.size(); ++i) w.rho[i] = detail::admm::row_rho(w.kind[i], rho_, settings_);
+        },
+        w_);
+    kinds_valid_ = true;
+  }
+
+  // ---- Riccati factorisation and solve -----------------------------------------------------------------------
+
+  // Stage Hessian of the x-update: [R S; S' Q] + sigma I + rows' * diag(weights) * rows.
+  template <class W, class V>
+  static void stage_hessian(const W& w, const V& wt, double sigma, Mat<W::nu, W::nu>& Ru, Mat<W::nu, W::nx>& Sx,
+                            Mat<W::nx, W::nx>& Qx) noexcept {
+    constexpr int nbu = W::nbu, nbx = W::nbx, ng = W::ng;
+    Ru = w.R;
+    Ru.diagonal().array() += sigma;
+    Qx = w.Q;
+    Qx.diagonal().array() += sigma;
+    Sx = w.S;
+    for (int i = 0; i < nbu; ++i) Ru(w.idxbu[i], w.idxbu[i]) += wt[i] * w.abu[i] * w.abu[i];
+    for (int i = 0; i < nbx; ++i) Qx(w.idxbx[i], w.idxbx[i]) += wt[nbu + i] * w.abx[i] * w.abx[i];
+    if constexpr (ng > 0) {
+      const Vec<ng> wg = wt.template tail<ng>();
+      const Mat<ng, W::nu> WD = wg.asDiagonal() * w.D;
+      const Mat<ng, W::nx> WC = wg.asDiagonal() * w.C;
+      detail::mul_add(Ru, w.D.transpose(), WD);
+      detail::mul_add(Sx, WD.transpose(), w.C);
+      detail::mul_add(Qx, w.C.transpose(), WC);
+    }
+  }
+
+  // Backward Riccati factorisation with row weights rho (ADMM) or rho_p (polish). False on a non-positive pivot.
+  bool factorize(Factors& F, double sigma, bool for_polish) noexcept {
+    bool ok = true;
+    {
+      auto& w = w_.terminal();
+      using W = Plain<decltype(w)>;
+      Mat<W::nu, W::nu> Ru;
+      Mat<W::nu, W::nx> Sx;
+      Mat<W::nx, W::nx> Qx;
+      stage_hessian(w, for_polish ? w.rho_p : w.rho, sigma, Ru, Sx, Qx);
+      F.terminal().P = Qx;
+    }
+    for_each_step_reverse(
+        [&](int, auto cur, auto nxt) {
+          auto& w = std::get<0>(cur);
+          auto& f = std::get<1>(cur);
+          const auto& fn = std::get<1>(nxt);
+          using W = Plain<decltype(w)>;
+          constexpr int nu = W::nu, nx = W::nx;
+          Mat<nu, nu> Ru;
+          Mat<nu, nx> Sx;
+          Mat<nx, nx> Qx;
+          stage_hessian(w, for_polish ? w.rho_p : w.rho, sigma, Ru, Sx, Qx);
+          Mat<W::nx_next, nx> PA = Mat<W::nx_next, nx>::Zero();
+          detail::mul_add(PA, fn.P, w.A);
+          Mat<nx, nx> Pk = Qx;
+          detail::mul_add(Pk, w.A.transpose(), PA);
+          if constexpr (nu > 0) {
+            Mat<nu, W::nx_next> BP = Mat<nu, W::nx_next>::Zero();
+            detail::mul_add(BP, w.B.transpose(), fn.P);
+            Mat<nu, nu> Rb = Ru;
+            detail::mul_add(Rb, BP, w.B);
+            Mat<nu, nx> Sb = Sx;
+            detail::mul_add(Sb, BP, w.A);
+            f.llt.compute(Rb);
+            if (f.llt.info() != Eigen::Success || !(f.llt.matrixLLT().diagonal().minCoeff() > 0.0)) {
+              ok = false;
+              return;
+            }
+            f.K = Sb;
+            f.llt.solveInPlace(f.K);
+            f.K = -f.K;
+            detail::mul_add(Pk, Sb.transpose(), f.K);
+          }
+          f.P = 0.5 * (Pk + Pk.transpose());
+        },
+        w_, F);
+    return ok && all_finite_factor(F);
+  }
+
+  static bool all_finite_factor(const Factors& F) noexcept {
+    bool ok = true;
+    for_each_stage([&](int, const auto& f) { ok = ok && legqp::all_finite(f.P) && legqp::all_finite(f.K); }, F);
+    return ok;
+  }
+
+  bool refactor(SolveInfo& info) noexcept {
+    ++info.factorizations;
+    factor_valid_ = factorize(fac_, settings_.sigma, false);
+    rho_fact_ = rho_;
+    sigma_fact_ = settings_.sigma;
+    return factor_valid_;
+  }
+
+  // Solves min sum 1/2 z'H z + [gu; gx]'z subject to x_{k+1} = A x_k + B u_k + bt_k, x_0 = x_init, with the
+  // factorisation F. Result in ut, xt (and pi when WithPi).
+  template <bool WithPi, class X0>
+  void riccati_solve(Factors& F, const X0& x_init) noexcept {
+    F.terminal().p = w_.terminal().gx;
+    for_each_step_reverse(
+        [&](int, auto cur, auto nxt) {
+          auto& w = std::get<0>(cur);
+          auto& f = std::get<1>(cur);
+          const auto& fn = std::get<1>(nxt);
+          using W = Plain<decltype(w)>;
+          Vec<W::nx_next> h = fn.p;
+          detail::mul_add(h, fn.P, w.bt);
+          f.p = w.gx;
+          detail::mul_add(f.p, w.A.transpose(), h);
+          if constexpr (W::nu > 0) {
+            Vec<W::nu> rb = w.gu;
+            detail::mul_add(rb, w.B.transpose(), h);
+            f.kv = rb;
+            f.llt.solveInPlace(f.kv);
+            f.kv = -f.kv;
+            detail::mul_add(f.p, f.K.transpose(), rb);
+          }
+        },
+        w_, F);
+    w_.template stage<0>().xt = x_init;
+    for_each_step(
+        [&](int, auto cur, auto nxt) {
+          auto& w = std::get<0>(cur);
+          const auto& f = std::get<1>(cur);
+          auto& wn = std::get<0>(nxt);
+          const auto& fn = std::get<1>(nxt);
+          w.ut = f.kv;
+          detail::mul_add(w.ut, f.K, w.xt);
+          wn.xt = w.bt;
+          detail::mul_add(wn.xt, w.A, w.xt);
+          detail::mul_add(wn.xt, w.B, w.ut);
+          if constexpr (WithPi) {
+            w.pi = fn.p;
+            detail::mul_add(w.pi, fn.P, wn.xt);
+          }
+        },
+        w_, F);
+  }
+
+  // ---- rows -------------------------------------------------------------------------------------------------
+
+  // out = scaled rows at (u, x).
+  template <class W>
+  static void rows_apply(const W& w, const Vec<W::nu>& u, const Vec<W::nx>& x, Vec<W::m>& out) noexcept {
+    constexpr int nbu = W::nbu, nbx = W::nbx, ng = W::ng;
+    for (int i = 0; i < nbu; ++i) out[i] = w.abu[i] * u[w.idxbu[i]];
+    for (int i = 0; i < nbx; ++i) out[nbu + i] = w.abx[i] * x[w.idxbx[i]];
+    if constexpr (ng > 0) {
+      auto g = out.template tail<ng>();
+      g.setZero();
+      detail::mul_add(g, w.C, x);
+      detail::mul_add(g, w.D, u);
+    }
+  }
+
+  // (gu, gx) += scale * rows' v.
+  template <class W>
+  static void rows_apply_t(const W& w, const Vec<W::m>& v, double scale, Vec<W::nu>& gu, Vec<W::nx>& gx) noexcept {
+    constexpr int nbu = W::nbu, nbx = W::nbx, ng = W::ng;
+    for (int i = 0; i < nbu; ++i) gu[w.idxbu[i]] += scale * w.abu[i] * v[i];
+    for (int i = 0; i < nbx; ++i) gx[w.idxbx[i]] += scale * w.abx[i] * v[nbu + i];
+    if constexpr (ng > 0) {
+      const Vec<ng> vg = scale * v.template tail<ng>();
+      detail::mul_add(gu, w.D.transpose(), vg);
+      detail::mul_add(gx, w.C.transpose(), vg);
+    }
+  }
+
+  // ---- iterations ---------------------------------------------------------------------------------------------
+
+  void initialise(const Solution& sol, WarmStart ws) noexcept {
+    for_each_stage(
+        [&](int k, auto& w, const auto& ss) {
+          using W = Plain<decltype(w)>;
+          constexpr int nbu = W::nbu, nbx = W::nbx, ng = W::ng;
+          if (ws == WarmStart::kNone) {
+            w.x.setZero();
+            w.u.setZero();
+            w.z.setZero();
+            w.y.setZero();
+          } else {
+            w.x = ss.x.cwiseQuotient(w.dx);
+            w.u = ss.u.cwiseQuotient(w.du);
+            if (ws == WarmStart::kPrimalDual) {
+              // y = c * (lam_upper - lam_lower) ./ e
+              w.y.template head<nbu>() = ss.lam_ubu - ss.lam_lbu;
+              w.y.template segment<nbx>(nbu) = ss.lam_ubx - ss.lam_lbx;
+              w.y.template tail<ng>() = ss.lam_ug - ss.lam_lg;
+              w.y = c_ * w.y.cwiseQuotient(w.e);
+            } else {
+              w.y.setZero();
+            }
+          }
+          if (k == 0) {
+            if constexpr (nx0 > 0) w.x = x0_;
+          }
+          if (ws != WarmStart::kNone) rows_apply(w, w.u, w.x, w.z);
+        },
+        w_, sol.stages);
+  }
+
+  void admm_iteration(double alpha) noexcept {
+    const double sigma = settings_.sigma;
+    for_each_stage(
+        [&](int, auto& w) {
+          w.x_prev = w.x;
+          w.u_prev = w.u;
+          w.z_prev = w.z;
+          w.y_prev = w.y;
+          w.gu = w.r - sigma * w.u_prev;
+          w.gx = w.q - sigma * w.x_prev;
+          w.tmp = w.rho.cwiseProduct(w.z_prev) - w.y;
+          rows_apply_t(w, w.tmp, -1.0, w.gu, w.gx);
+        },
+        w_);
+    riccati_solve<false>(fac_, x0_);
+    for_each_stage(
+        [&](int, auto& w) {
+          rows_apply(w, w.ut, w.xt, w.cx);
+          w.x = alpha * w.xt + (1.0 - alpha) * w.x_prev;
+          w.u = alpha * w.ut + (1.0 - alpha) * w.u_prev;
+          for (int i = 0; i < w.z.size(); ++i) {
+            const double zr = alpha * w.cx[i] + (1.0 - alpha) * w.z_prev[i];
+            const double zn = std::clamp(zr + w.y[i] / w.rho[i], w.lo[i], w.hi[i]);
+            w.dy[i] = w.rho[i] * (zr - zn);
+            w.y[i] += w.dy[i];
+            w.z[i] = zn;
+          }
+        },
+        w_);
+  }
+
+  // Multipliers of the dynamics that make every free state's stationarity row exact, for the gradient held in
+  // (gu, gx); returns max |u-row residual ./ du| and writes the scaled residual norm to sres.
+  double dynamics_multipliers(double& sres) noexcept {
+    for_each_step_reverse(
+        [&](int, auto cur, auto nxt) {
+          auto& w = std::get<0>(cur);
+          const auto& wn = std::get<0>(nxt);
+          w.pi = wn.gx;
+          detail::mul_add(w.pi, wn.A.transpose(), wn.pi);
+        },
+        w_);
+    double res = 0.0;
+    sres = 0.0;
+    for_each_stage(
+        [&](int, auto& w) {
+          using W = Plain<decltype(w)>;
+          Vec<W::nu> ru = w.gu;
+          detail::mul_add(ru, w.B.transpose(), w.pi);
+          for (int i = 0; i < W::nu; ++i) {
+            sres = std::max(sres, std::abs(ru[i]));
+            res = std::max(res, std::abs(ru[i]) / w.du[i]);
+          }
+        },
+        w_);
+    return res;
+  }
+
+  // Residuals of the current (u, x, z, y). Leaves the full gradient in (gu, gx) and the multipliers in pi.
+  detail::admm::Residuals residuals() noexcept {
+    detail::admm::Residuals r;
+    double px = 0, spx = 0, aty = 0, saty = 0, qn = 0, sqn = 0;
+    for_each_stage(
+        [&](int k, auto& w) {
+          using W = Plain<decltype(w)>;
+          constexpr int nu = W::nu, nx = W::nx;
+          rows_apply(w, w.u, w.x, w.cx);
+          for (int i = 0; i < W::m; ++i) {
+            const double d = std::abs(w.cx[i] - w.z[i]);
+            r.sprim = std::max(r.sprim, d);
+            r.prim = std::max(r.prim, d / w.e[i]);
+            const double n = std::max(std::abs(w.cx[i]), std::abs(w.z[i]));
+            r.sprim_norm = std::max(r.sprim_norm, n);
+            r.prim_norm = std::max(r.prim_norm, n / w.e[i]);
+          }
+          Vec<nu> pu = Vec<nu>::Zero();
+          detail::mul_add(pu, w.R, w.u);
+          detail::mul_add(pu, w.S, w.x);
+          Vec<nx> pxk = Vec<nx>::Zero();
+          detail::mul_add(pxk, w.Q, w.x);
+          detail::mul_add(pxk, w.S.transpose(), w.u);
+          Vec<nu> cu = Vec<nu>::Zero();
+          Vec<nx> cxk = Vec<nx>::Zero();
+          rows_apply_t(w, w.y, 1.0, cu, cxk);
+          for (int i = 0; i < nu; ++i) {
+            const double s = 1.0 / (c_ * w.du[i]);
+            spx = std::max(spx, std::abs(pu[i]));
+            px = std::max(px, std::abs(pu[i]) * s);
+            saty = std::max(saty, std::abs(cu[i]));
+            aty = std::max(aty, std::abs(cu[i]) * s);
+            sqn = std::max(sqn, std::abs(w.r[i]));
+            qn = std::max(qn, std::abs(w.r[i]) * s);
+          }
+          if (k > 0)
+            for (int i = 0; i < nx; ++i) {
+              const double s = 1.0 / (c_ * w.dx[i]);
+              spx = std::max(spx, std::abs(pxk[i]));
+              px = std::max(px, std::abs(pxk[i]) * s);
+              saty = std::max(saty, std::abs(cxk[i]));
+              aty = std::max(aty, std::abs(cxk[i]) * s);
+              sqn = std::max(sqn, std::abs(w.q[i]));
+              qn = std::max(qn, std::abs(w.q[i]) * s);
+            }
+          w.gu = pu + w.r + cu;
+          w.gx = pxk + w.q + cxk;
+        },
+        w_);
+    double sres = 0.0;
+    r.dual = dynamics_multipliers(sres) / c_;
+    r.sdual = sres;
+    r.dual_norm = std::max(px, std::max(aty, qn));
+    r.sdual_norm = std::max(spx, std::max(saty, sqn));
+    return r;
+  }
+
+  // OSQP's certificate from the last dual increment dy, extended by the dynamics multipliers that cancel the
+  // free states' rows: support(dy) - b'pi < -eps |dy| and |rows' dy + G' pi| < eps |dy| on the inputs.
+  bool primal_infeasible() noexcept {
+    double norm = 0.0, support = 0.0;
+    for_each_stage(
+        [&](int k, auto& w) {
+          using W = Plain<decltype(w)>;
+          for (int i = 0; i < W::m; ++i) {
+            w.tmp[i] = detail::admm::project_certificate(w.dy[i], w.lo[i], w.hi[i]);
+            norm = std::max(norm, std::abs(w.tmp[i]) * w.e[i]);
+            support += detail::admm::support_term(w.tmp[i], w.lo[i], w.hi[i]);
+          }
+          w.gu.setZero();
+          w.gx.setZero();
+          rows_apply_t(w, w.tmp, 1.0, w.gu, w.gx);
+          if (k == 0) {  // x_0 is data: its part of the rows shifts the bounds
+            if constexpr (W::ng > 0 && W::nx > 0) {
+              Vec<W::ng> c0 = Vec<W::ng>::Zero();
+              detail::mul_add(c0, w.C, w.x);
+              support -= c0.dot(w.tmp.template tail<W::ng>());
+            }
+          }
+        },
+        w_);
+    if (norm <= detail::admm::kDivTol) return false;
+    double sres = 0.0;
+    const double res = dynamics_multipliers(sres);
+    for_each_step(
+        [&](int k, auto cur, auto) {
+          auto& w = std::get<0>(cur);
+          support -= w.b.dot(w.pi);
+          if (k == 0) {
+            using W = Plain<decltype(w)>;
+            if constexpr (W::nx > 0) {
+              Vec<W::nx_next> a0 = Vec<W::nx_next>::Zero();
+              detail::mul_add(a0, w.A, w.x);
+              support -= a0.dot(w.pi);
+            }
+          }
+        },
+        w_);
+    const double eps = settings_.eps_prim_inf * norm;
+    return support < -eps && res < eps;
+  }
+
+  // OSQP's certificate from the last primal increment dx: q'dx < 0, P dx ~ 0, rows * dx in the recession cone.
+  bool dual_infeasible() noexcept {
+    double norm = 0.0, qdx = 0.0, pdx = 0.0;
+    for_each_stage(
+        [&](int k, auto& w) {
+          using W = Plain<decltype(w)>;
+          const Vec<W::nu> du = w.u - w.u_prev;
+          Vec<W::nx> dxk = w.x - w.x_prev;
+          if (k == 0) dxk.setZero();
+          for (int i = 0; i < W::nu; ++i) norm = std::max(norm, std::abs(du[i]) * w.du[i]);
+          for (int i = 0; i < W::nx; ++i) norm = std::max(norm, std::abs(dxk[i]) * w.dx[i]);
+          qdx += w.r.dot(du) + w.q.dot(dxk);
+          Vec<W::nu> pu = Vec<W::nu>::Zero();
+          detail::mul_add(pu, w.R, du);
+          detail::mul_add(pu, w.S, dxk);
+          Vec<W::nx> pxk = Vec<W::nx>::Zero();
+          detail::mul_add(pxk, w.Q, dxk);
+          detail::mul_add(pxk, w.S.transpose(), du);
+          for (int i = 0; i < W::nu; ++i) pdx = std::max(pdx, std::abs(pu[i]) / w.du[i]);
+          if (k > 0)
+            for (int i = 0; i < W::nx; ++i) pdx = std::max(pdx, std::abs(pxk[i]) / w.dx[i]);
+          rows_apply(w, du, dxk, w.tmp);
+        },
+        w_);
+    if (norm <= detail::admm::kDivTol) return false;
+    const double eps = settings_.eps_dual_inf * norm;
+    if (!(qdx < -c_ * eps) || !(pdx < c_ * eps)) return false;
+    bool cone = true;
+    for_each_stage(
+        [&](int, const auto& w) {
+          for (int i = 0; i < w.tmp.size(); ++i)
+            cone = cone && detail::admm::in_recession_cone(w.tmp[i] / w.e[i], w.lo[i], w.hi[i], eps);
+        },
+        w_);
+    return cone;
+  }
+
+  // ---- polish ----------------------------------------------------------------------------------------------
+
+  // Stationarity residual of (u, x, y, pip) into (gu, gx), including the dynamics term G' pip.
+  void polish_stationarity() noexcept {
+    for_each_stage(
+        [&](int, auto& w) {
+          w.gu = w.r;
+          detail::mul_add(w.gu, w.R, w.u);
+          detail::mul_add(w.gu, w.S, w.x);
+          w.gx = w.q;
+          detail::mul_add(w.gx, w.Q, w.x);
+          detail::mul_add(w.gx, w.S.transpose(), w.u);
+          rows_apply_t(w, w.y, 1.0, w.gu, w.gx);
+        },
+        w_);
+    for_each_step(
+        [&](int, auto cur, auto nxt) {
+          auto& w = std::get<0>(cur);
+          auto& wn = std::get<0>(nxt);
+          detail::mul_add(w.gu, w.B.transpose(), w.pip);
+          detail::mul_add(w.gx, w.A.transpose(), w.pip);
+          wn.gx -= w.pip;
+        },
+        w_);
+  }
+
+  // OSQP's polish: equality QP on the guessed active set, regularised by delta, then refined against the exact
+  // system. Works on the iterate in place; restores the ADMM point unless both residuals improve.
+  void polish(SolveInfo& info, detail::admm::Residuals& res) noexcept {
+    const double delta = settings_.delta;
+    for_each_stage(
+        [&](int, auto& w) {
+          for (int i = 0; i < w.z.size(); ++i) {
+            w.act[i] = detail::admm::guess_active(w.kind[i], w.z[i], w.y[i], w.lo[i], w.hi[i]);
+            w.target[i] = w.act[i] < 0 ? w.lo[i] : (w.act[i] > 0 ? w.hi[i] : 0.0);
+            w.rho_p[i] = w.act[i] != 0 ? 1.0 / delta : 0.0;
+          }
+          // Keep the ADMM point for a possible rollback.
+          w.x_prev = w.x;
+          w.u_prev = w.u;
+          w.z_prev = w.z;
+          w.y_prev = w.y;
+        },
+        w_);
+    ++info.factorizations;
+    if (!factorize(fac_pol_, delta, true)) return restore_admm_point();
+    // Regularised solve: (P + delta I + rows_a' rows_a / delta) x = -q + rows_a' target / delta.
+    for_each_stage(
+        [&](int, auto& w) {
+          w.gu = w.r;
+          w.gx = w.q;
+          w.tmp = w.rho_p.cwiseProduct(w.target);
+          rows_apply_t(w, w.tmp, -1.0, w.gu, w.gx);
+        },
+        w_);
+    riccati_solve<true>(fac_pol_, x0_);
+    for_each_stage(
+        [&](int, auto& w) {
+          w.x = w.xt;
+          w.u = w.ut;
+          w.pip = w.pi;
+          rows_apply(w, w.u, w.x, w.cx);
+          w.y = w.rho_p.cwiseProduct(w.cx - w.target);
+        },
+        w_);
+    for (int j = 0; j < settings_.polish_refine_iter; ++j) {
+      polish_stationarity();  // (gu, gx) = current stationarity residual = -r1
+      for_each_stage(
+          [&](int, auto& w) {
+            rows_apply(w, w.u, w.x, w.cx);
+            w.tmp = w.target - w.cx;  // r2 on active rows (rho_p = 0 elsewhere)
+            w.cx = w.rho_p.cwiseProduct(w.tmp);
+            rows_apply_t(w, w.cx, -1.0, w.gu, w.gx);
+          },
+          w_);
+      for_each_step(
+          [&](int, auto cur, auto nxt) {
+            auto& w = std::get<0>(cur);
+            const auto& wn = std::get<0>(nxt);
+            w.bt = w.b - wn.x;
+            detail::mul_add(w.bt, w.A, w.x);
+            detail::mul_add(w.bt, w.B, w.u);
+          },
+          w_);
+      riccati_solve<true>(fac_pol_, Vec<nx0>::Zero().eval());
+      for_each_stage(
+          [&](int k, auto& w) {
+            if (k > 0) w.x += w.xt;
+            w.u += w.ut;
+            w.pip += w.pi;
+            rows_apply(w, w.ut, w.xt, w.cx);
+            w.y += w.rho_p.cwiseProduct(w.cx - w.tmp);
+          },
+          w_);
+    }
+    for_each_step([&](int, auto cur, auto) { std::get<0>(cur).bt = std::get<0>(cur).b; }, w_);
+    // Candidate point: z the projection of the rows, y with the sign of its active side.
+    bool finite = true;
+    for_each_stage(
+        [&](int, auto& w) {
+          rows_apply(w, w.u, w.x, w.cx);
+          for (int i = 0; i < w.z.size(); ++i) {
+            w.z[i] = std::clamp(w.cx[i], w.lo[i], w.hi[i]);
+            if (w.act[i] == 0) w.y[i] = 0.0;
+            else if (w.kind[i] != detail::admm::RowKind::kEq) w.y[i] = w.act[i] < 0 ? std::min(w.y[i], 0.0) : std::max(w.y[i], 0.0);
+          }
+          finite = finite && legqp::all_finite(w.x) && legqp::all_finite(w.u) && legqp::all_finite(w.y);
+        },
+        w_);
+    const detail::admm::Residuals pr = residuals();
+    const bool better = finite && pr.finite() && (pr.prim < res.prim || pr.prim < 1e-10) &&
+                        (pr.dual < res.dual || pr.dual < 1e-10);
+    if (better) {
+      res = pr;
+      polished_ = true;
+    } else {
+      restore_admm_point();
+    }
+  }
+
+  void restore_admm_point() noexcept {
+    for_each_stage(
+        [&](int, auto& w) {
+          w.x = w.x_prev;
+          w.u = w.u_prev;
+          w.z = w.z_prev;
+          w.y = w.y_prev;
+        },
+        w_);
+    for_each_step([&](int, auto cur, auto) { std::get<0>(cur).bt = std::get<0>(cur).b; }, w_);
+  }
+
+  // ---- output -----------------------------------------------------------------------------------------------
+
+  void write_solution(const Problem& qp, Solution& sol) noexcept {
+    residuals();  // gradient and pi of the final point
+    for_each_stage(
+        [&](int k, const auto& w, auto& ss) {
+          using W = Plain<decltype(w)>;
+          constexpr int nbu = W::nbu, nbx = W::nbx;
+          ss.u = w.du.cwiseProduct(w.u);
+          ss.x = w.dx.cwiseProduct(w.x);
+          if (k == 0) {
+            if constexpr (nx0 > 0) ss.x = qp.x0;
+          }
+          for (int i = 0; i < W::m; ++i) {
+            const double yi = w.e[i] * w.y[i] / c_;
+            const double up = std::max(yi, 0.0), lw = std::max(-yi, 0.0);
+            if (i < nbu) {
+              ss.lam_ubu[i] = up;
+              ss.lam_lbu[i] = lw;
+            } else if (i < nbu + nbx) {
+              ss.lam_ubx[i - nbu] = up;
+              ss.lam_lbx[i - nbu] = lw;
+            } else {
+              ss.lam_ug[i - nbu - nbx] = up;
+              ss.lam_lg[i - nbu - nbx] = lw;
+            }
+          }
+        },
+        w_, sol.stages);
+    for_each_step(
+        [&](int, auto cur, auto nxt) {
+          const auto& w = std::get<0>(cur);
+          auto& ss = std::get<1>(cur);
+          const auto& wn = std::get<0>(nxt);
+          ss.pi = w.pi.cwiseQuotient(wn.dx) / c_;
+        },
+        w_, sol.stages);
+  }
+
+  AdmmSettings settings_;
+  Work w_{};
+  Factors fac_{};
+  Factors fac_pol_{};
+  Vec<nx0> x0_ = Vec<nx0>::Zero();
+  double c_ = 1.0;
+  double rho_ = 0.1;
+  double rho_fact_ = 0.0;
+  double sigma_fact_ = 0.0;
+  bool setup_valid_ = false;
+  bool factor_valid_ = false;
+  bool kinds_valid_ = false;
+  bool polished_ = false;
+};
+
+/// OcpAdmm takes stage-wise problems (sparse or partially condensed).
+template <>
+struct solver_traits<OcpAdmm> {
+  static constexpr bool accepts_ocp = true;
+  static constexpr bool accepts_dense = false;
+};
+
+}  // namespace legqp
