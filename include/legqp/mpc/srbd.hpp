@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "legqp/core/storage.hpp"
+#include "legqp/robot/spatial.hpp"  // skew()
 
 namespace legqp {
 
@@ -93,13 +94,6 @@ inline Mat<3, 3> rot_z(double yaw) noexcept {
   Mat<3, 3> R;
   R << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
   return R;
-}
-
-/// Cross-product matrix: skew(a) * b == a x b.
-inline Mat<3, 3> skew(const Vec<3>& a) noexcept {
-  Mat<3, 3> S;
-  S << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
-  return S;
 }
 
 /// \brief World-frame inertia of a body inertia `I_B` at heading `yaw`: Rz(yaw) I_B Rz(yaw)^T.
