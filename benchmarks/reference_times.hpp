@@ -44,10 +44,10 @@ inline constexpr std::array kReferenceTimes{
     ReferenceTime{"prox-alm", 0, 10, true, "ProxQP 184-210"},
     ReferenceTime{"prox-alm", 0, 20, false, "ProxQP 4037-4687"},
     ReferenceTime{"prox-alm", 0, 20, true, "ProxQP 937"},
-    ReferenceTime{"online-active-set", 0, 10, false, "qpOASES 771-926"},
-    ReferenceTime{"online-active-set", 0, 10, true, "qpOASES 55-63 (hot start)"},
-    ReferenceTime{"online-active-set", 0, 20, false, "qpOASES 6404-6733"},
-    ReferenceTime{"online-active-set", 0, 20, true, "qpOASES 391-452 (hot start)"},
+    ReferenceTime{"online-active-set:mpc", 0, 10, false, "qpOASES 771-926"},
+    ReferenceTime{"online-active-set:mpc", 0, 10, true, "qpOASES 55-63 (hot start)"},
+    ReferenceTime{"online-active-set:mpc", 0, 20, false, "qpOASES 6404-6733"},
+    ReferenceTime{"online-active-set:mpc", 0, 20, true, "qpOASES 391-452 (hot start)"},
 };
 
 /// The published reference of a row, or an empty view.

@@ -22,6 +22,8 @@
 #include "legqp/qp/dense_qp.hpp"
 #include "legqp/qp/kkt.hpp"
 #include "legqp/solvers/dense/dual_active_set.hpp"
+#include "legqp/solvers/dense/goldfarb_idnani.hpp"
+#include "legqp/solvers/dense/online_active_set.hpp"
 #include "legqp/solvers/dense/prox_alm.hpp"
 #include "legqp/solvers/ipm_settings.hpp"
 #include "legqp/solvers/ocp/riccati_ipm.hpp"
@@ -101,6 +103,21 @@ inline bool apply_options(IpmSettings& s, const RunOptions& o, const std::string
 inline bool apply_options(DualActiveSetSettings& s, const RunOptions& o, const std::string& name, std::string& err) {
   if (o.tol > 0.0) s.primal_tol = o.tol;
   if (o.max_iter > 0) s.iter_limit = o.max_iter;
+  return refuse_polish(o, name, err);
+}
+
+/// Generic options for the Goldfarb-Idnani settings: --tol is the accepted row violation.
+inline bool apply_options(GoldfarbIdnaniSettings& s, const RunOptions& o, const std::string& name, std::string& err) {
+  if (o.tol > 0.0) s.feas_tol = o.tol;
+  if (o.max_iter > 0) s.max_iter = o.max_iter;
+  return refuse_polish(o, name, err);
+}
+
+/// Generic options for the online active-set settings: --tol is qpOASES's boundTolerance (feasibility slack of
+/// the final point), --max-iter its nWSR.
+inline bool apply_options(OnlineActiveSetSettings& s, const RunOptions& o, const std::string& name, std::string& err) {
+  if (o.tol > 0.0) s.bound_tolerance = o.tol;
+  if (o.max_iter > 0) s.max_iter = o.max_iter;
   return refuse_polish(o, name, err);
 }
 
@@ -285,6 +302,15 @@ inline std::vector<SolverEntry> make_registry() {
   }
   registry.push_back(dense_solver_entry<DualActiveSet>("dual-active-set", "dual active set (DAQP-class), DAQP defaults",
                                                        DualActiveSetSettings{}));
+  registry.push_back(dense_solver_entry<GoldfarbIdnani>("goldfarb-idnani",
+                                                        "Goldfarb-Idnani dual method (eiquadprog-class), eiquadprog defaults",
+                                                        GoldfarbIdnaniSettings{}));
+  registry.push_back(dense_solver_entry<OnlineActiveSet>("online-active-set",
+                                                         "parametric online active set (qpOASES-class), qpOASES defaults",
+                                                         OnlineActiveSetSettings::defaults()));
+  registry.push_back(dense_solver_entry<OnlineActiveSet>("online-active-set:mpc",
+                                                         "parametric online active set, qpOASES's MPC option set",
+                                                         OnlineActiveSetSettings::mpc()));
   registry.push_back(dense_solver_entry<ProxAlm>("prox-alm", "proximal augmented Lagrangian (ProxQP-class), ProxQP defaults",
                                                  ProxAlmSettings{}));
   return registry;

@@ -68,7 +68,7 @@ if(TARGET legqp-solve)
   endforeach()
   # Dense solvers on the condensed MPC files and a Maros-Meszaros problem.
   set(dense_dir ${LEGQP_SHARED_DIR}/data/dense)
-  foreach(solver dual-active-set prox-alm)
+  foreach(solver dual-active-set goldfarb-idnani online-active-set online-active-set:mpc prox-alm)
     foreach(file ${dense_dir}/QUADMPC_N10.txt ${LEGQP_SHARED_DIR}/data/maros/HS21.txt)
       get_filename_component(stem ${file} NAME_WE)
       add_test(NAME tools.cli.${solver}.${stem} COMMAND ${cli} --dense ${file} --solver ${solver})
