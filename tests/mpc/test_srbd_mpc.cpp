@@ -398,3 +398,23 @@ TEST_F(SrbdMpc, VectorUpdateAndFullBuildMakeNoAllocation) {
   EXPECT_EQ(full_allocs, 0u);
   EXPECT_EQ(qp->x0[3], other.x0[3]);  // the last build (rep 4) used `other`
 }
+
+TEST(SrbdMpcShortHorizon, OneStepHorizonBuildsAValidProblem) {
+  // N = 1 has no middle segment: stage 0 and the terminal stage only.
+  using B1 = legqp::SrbdMpcBuilder<1>;
+  static_assert(B1::layout::num_segments == 2 && B1::layout::num_variables == 12 + 13);
+  const B1 b;
+  const auto in10 = legqp::test::random_trot_input<kN>(21);
+  B1::Input in;
+  in.x0 = in10.x0;
+  in.yaw = in10.yaw;
+  in.xref = {in10.xref[0], in10.xref[1]};
+  in.contact[0] = in10.contact[0];
+  in.p_foot[0] = in10.p_foot[0];
+  auto qp = std::make_unique<B1::Problem>();
+  b.build(in, *qp);
+  EXPECT_EQ(legqp::validate(*qp), legqp::Status::kSolved);
+  EXPECT_EQ(qp->stage<0>().A, b.dynamics_A(in.yaw));
+  EXPECT_EQ(qp->stage<0>().B, b.dynamics_B(in, 0));
+  EXPECT_EQ(qp->stage<1>().q, (-b.q_diagonal().cwiseProduct(in.xref[1])).eval());
+}
