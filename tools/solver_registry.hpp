@@ -6,10 +6,11 @@
 /// solver template instantiated for each compiled problem type (`CompiledHorizons`, dense files), wrapped in
 /// a `PreparedSolve` whose virtual calls happen outside the solver. The library itself never includes this.
 ///
-/// Adding a solver: include its header, give `apply_options` an overload for its Settings (if new), and add
+/// Adding a solver: include its header, specialise `OptionFields` for its Settings (if new), and add
 /// one `registry.push_back(ocp_solver_entry<Template>(...))` (or `dense_solver_entry`) line in `make_registry()`.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -85,47 +86,52 @@ struct SolverEntry {
   PrepareFn prepare;
 };
 
-/// For solvers without a polishing step: true unless --polish was asked for.
-inline bool refuse_polish(const RunOptions& o, const std::string& name, std::string& err) {
-  if (!o.polish) return true;
-  err = "solver '" + name + "' has no polishing step (--polish)";
-  return false;
-}
+/// \brief Which Settings fields the generic options set: `tol` (every tolerance --tol sets), `max_iter`
+/// (the iteration limit), and optionally `polish` (a bool). Specialise it for each new Settings type.
+template <class Settings>
+struct OptionFields;
 
-/// Applies the generic options to interior-point settings. A new Settings type gets its own overload.
-inline bool apply_options(IpmSettings& s, const RunOptions& o, const std::string& name, std::string& err) {
-  if (o.tol > 0.0) s.tol_stat = s.tol_eq = s.tol_ineq = s.tol_comp = o.tol;
-  if (o.max_iter > 0) s.max_iter = o.max_iter;
-  return refuse_polish(o, name, err);
-}
+template <>
+struct OptionFields<IpmSettings> {
+  static constexpr std::array tol{&IpmSettings::tol_stat, &IpmSettings::tol_eq, &IpmSettings::tol_ineq,
+                                  &IpmSettings::tol_comp};
+  static constexpr auto max_iter = &IpmSettings::max_iter;
+};
+template <>
+struct OptionFields<DualActiveSetSettings> {  // --tol: DAQP's primal tolerance
+  static constexpr std::array tol{&DualActiveSetSettings::primal_tol};
+  static constexpr auto max_iter = &DualActiveSetSettings::iter_limit;
+};
+template <>
+struct OptionFields<GoldfarbIdnaniSettings> {  // --tol: accepted row violation
+  static constexpr std::array tol{&GoldfarbIdnaniSettings::feas_tol};
+  static constexpr auto max_iter = &GoldfarbIdnaniSettings::max_iter;
+};
+template <>
+struct OptionFields<OnlineActiveSetSettings> {  // --tol: qpOASES boundTolerance; --max-iter: nWSR
+  static constexpr std::array tol{&OnlineActiveSetSettings::bound_tolerance};
+  static constexpr auto max_iter = &OnlineActiveSetSettings::max_iter;
+};
+template <>
+struct OptionFields<ProxAlmSettings> {  // --tol: ProxQP's eps_abs
+  static constexpr std::array tol{&ProxAlmSettings::eps_abs};
+  static constexpr auto max_iter = &ProxAlmSettings::max_iter;
+};
 
-/// Generic options for the dual active-set settings: --tol is DAQP's primal tolerance.
-inline bool apply_options(DualActiveSetSettings& s, const RunOptions& o, const std::string& name, std::string& err) {
-  if (o.tol > 0.0) s.primal_tol = o.tol;
-  if (o.max_iter > 0) s.iter_limit = o.max_iter;
-  return refuse_polish(o, name, err);
-}
-
-/// Generic options for the Goldfarb-Idnani settings: --tol is the accepted row violation.
-inline bool apply_options(GoldfarbIdnaniSettings& s, const RunOptions& o, const std::string& name, std::string& err) {
-  if (o.tol > 0.0) s.feas_tol = o.tol;
-  if (o.max_iter > 0) s.max_iter = o.max_iter;
-  return refuse_polish(o, name, err);
-}
-
-/// Generic options for the online active-set settings: --tol is qpOASES's boundTolerance (feasibility slack of
-/// the final point), --max-iter its nWSR.
-inline bool apply_options(OnlineActiveSetSettings& s, const RunOptions& o, const std::string& name, std::string& err) {
-  if (o.tol > 0.0) s.bound_tolerance = o.tol;
-  if (o.max_iter > 0) s.max_iter = o.max_iter;
-  return refuse_polish(o, name, err);
-}
-
-/// Generic options for the proximal ALM settings: --tol is ProxQP's eps_abs.
-inline bool apply_options(ProxAlmSettings& s, const RunOptions& o, const std::string& name, std::string& err) {
-  if (o.tol > 0.0) s.eps_abs = o.tol;
-  if (o.max_iter > 0) s.max_iter = o.max_iter;
-  return refuse_polish(o, name, err);
+/// Applies --tol, --max-iter and --polish to a solver's settings; false with a message when one does not apply.
+template <class Settings>
+bool apply_options(Settings& s, const RunOptions& o, const std::string& name, std::string& err) {
+  using F = OptionFields<Settings>;
+  if (o.tol > 0.0)
+    for (auto field : F::tol) s.*field = o.tol;
+  if (o.max_iter > 0) s.*F::max_iter = o.max_iter;
+  if constexpr (requires { F::polish; }) {
+    s.*F::polish = o.polish;
+  } else if (o.polish) {
+    err = "solver '" + name + "' has no polishing step (--polish)";
+    return false;
+  }
+  return true;
 }
 
 namespace detail {
