@@ -115,13 +115,17 @@ class DasReducedQp {
         for (int r = 0; r < neq_; ++r) A(r, c) = qp.A(r, jc);
         for (int r = 0; r < nin_; ++r) C(r, c) = qp.C(r, jc);
       }
-      for (int r = 0; r < neq_; ++r) {
-        const double nrm = qp.A.row(r).norm();
-        inv_norm_eq_[r] = nrm > 0.0 ? 1.0 / nrm : 1.0;
+      if constexpr (NEQ != 0) {
+        for (int r = 0; r < neq_; ++r) {
+          const double nrm = qp.A.row(r).norm();
+          inv_norm_eq_[r] = nrm > 0.0 ? 1.0 / nrm : 1.0;
+        }
       }
-      for (int r = 0; r < nin_; ++r) {
-        const double nrm = qp.C.row(r).norm();
-        inv_norm_in_[r] = nrm > 0.0 ? 1.0 / nrm : 1.0;
+      if constexpr (NIN != 0) {
+        for (int r = 0; r < nin_; ++r) {
+          const double nrm = qp.C.row(r).norm();
+          inv_norm_in_[r] = nrm > 0.0 ? 1.0 / nrm : 1.0;
+        }
       }
       built_ = true;
     }
@@ -179,21 +183,31 @@ class DasReducedQp {
   /// a_i . x over the free variables.
   template <class V>
   [[nodiscard]] double row_dot(int i, const V& x) const noexcept {
-    if (i < neq_) return A.row(i).head(nf_).dot(x.head(nf_));
-    if (i < neq_ + nin_) return C.row(i - neq_).head(nf_).dot(x.head(nf_));
+    if constexpr (NEQ != 0) {
+      if (i < neq_) return A.row(i).head(nf_).dot(x.head(nf_));
+    }
+    if constexpr (NIN != 0) {
+      if (i < neq_ + nin_) return C.row(i - neq_).head(nf_).dot(x.head(nf_));
+    }
     return x[i - neq_ - nin_];
   }
   /// Writes a_i (length nf) into out.head(nf).
   template <class V>
   void row(int i, V& out) const noexcept {
-    if (i < neq_) {
-      out.head(nf_) = A.row(i).head(nf_).transpose();
-    } else if (i < neq_ + nin_) {
-      out.head(nf_) = C.row(i - neq_).head(nf_).transpose();
-    } else {
-      out.head(nf_).setZero();
-      out[i - neq_ - nin_] = 1.0;
+    if constexpr (NEQ != 0) {
+      if (i < neq_) {
+        out.head(nf_) = A.row(i).head(nf_).transpose();
+        return;
+      }
     }
+    if constexpr (NIN != 0) {
+      if (i < neq_ + nin_) {
+        out.head(nf_) = C.row(i - neq_).head(nf_).transpose();
+        return;
+      }
+    }
+    out.head(nf_).setZero();
+    out[i - neq_ - nin_] = 1.0;
   }
   /// 1 / ||a_i|| in the original variables (1 for bounds).
   [[nodiscard]] double inv_norm(int i) const noexcept {
@@ -221,19 +235,21 @@ class DasReducedQp {
         raw_violation = v;
       }
     };
-    if (neq_ > 0) {
-      scratch_.head(neq_).noalias() = A.topLeftCorner(neq_, nf_) * x.head(nf_);
-      for (int r = 0; r < neq_; ++r) consider(r, scratch_[r], b[r], b[r]);
-    }
-    // Inequalities in chunks of the scratch vector (sized nv) so that no nin-sized temporary is needed.
-    for (int r0 = 0; r0 < nin_; r0 += std::max(1, nv_)) {
-      const int len = std::min(std::max(1, nv_), nin_ - r0);
-      if (nf_ > 0) {
-        scratch_.head(len).noalias() = C.block(r0, 0, len, nf_) * x.head(nf_);
-      } else {
-        scratch_.head(len).setZero();
+    // Rows in chunks of the scratch vector (sized nv) so that no row-sized temporary is needed.
+    const int chunk = std::max(1, nv_);
+    if constexpr (NEQ != 0) {
+      for (int r0 = 0; r0 < neq_; r0 += chunk) {
+        const int len = std::min(chunk, neq_ - r0);
+        scratch_.head(len).noalias() = A.block(r0, 0, len, nf_) * x.head(nf_);
+        for (int r = 0; r < len; ++r) consider(r0 + r, scratch_[r], b[r0 + r], b[r0 + r]);
       }
-      for (int r = 0; r < len; ++r) consider(neq_ + r0 + r, scratch_[r], lg[r0 + r], ug[r0 + r]);
+    }
+    if constexpr (NIN != 0) {
+      for (int r0 = 0; r0 < nin_; r0 += chunk) {
+        const int len = std::min(chunk, nin_ - r0);
+        scratch_.head(len).noalias() = C.block(r0, 0, len, nf_) * x.head(nf_);
+        for (int r = 0; r < len; ++r) consider(neq_ + r0 + r, scratch_[r], lg[r0 + r], ug[r0 + r]);
+      }
     }
     for (int j = 0; j < nf_; ++j) consider(neq_ + nin_ + j, x[j], lb[j], ub[j]);
     return best;
@@ -254,8 +270,8 @@ class DasReducedQp {
     for (int j = 0; j < nv_; ++j) {
       if (!fixed_mask_[j]) continue;
       double r = qp.H.col(j).dot(sol.x) + qp.g[j];
-      if (neq_ > 0) r += qp.A.col(j).dot(sol.y);
-      if (nin_ > 0) r += qp.C.col(j).dot(sol.lam_ug) - qp.C.col(j).dot(sol.lam_lg);
+      if constexpr (NEQ != 0) r += qp.A.col(j).dot(sol.y);
+      if constexpr (NIN != 0) r += qp.C.col(j).dot(sol.lam_ug) - qp.C.col(j).dot(sol.lam_lg);
       // H x + g + ... + lam_ub - lam_lb = 0
       sol.lam_ub[j] = r < 0.0 ? -r : 0.0;
       sol.lam_lb[j] = r > 0.0 ? r : 0.0;
