@@ -67,7 +67,7 @@ class SrbdMpcBuilder {
     set_params(params);
   }
 
-  /// Replaces the model parameters; call `set_matrices` (or `build`) afterwards.
+  /// Replaces the model parameters; call `build` afterwards (they enter both matrices and bounds).
   void set_params(const SrbdParams& p) noexcept {
     params_ = p;
     I_B_inv_ = p.inertia().inverse();
