@@ -47,6 +47,7 @@ struct IpmSettings {
   int itref_corr_max = 0;       ///< iterative-refinement steps on the corrector (balance 2, robust 8)
   double reg_prim = 1e-15;      ///< primal regularisation added to every Hessian block
   double time_budget_s = 0.0;   ///< wall-time budget of one solve, 0 = none
+  double warm_floor = 1e-9;     ///< primal-dual warm start keeps slacks and multipliers >= this (HPIPM lam0_min, t0_min)
 
   /// HPIPM's defaults for a mode.
   static constexpr IpmSettings for_mode(IpmMode m) noexcept {

@@ -1,0 +1,104 @@
+#pragma once
+/// \file ipm_core.hpp
+/// \brief Pieces shared by the interior-point solvers (RiccatiIpm, DenseIpm): the slack/multiplier
+/// bookkeeping of one block of constraint sides, the ratio test, the Mehrotra centring rule and a
+/// small Cholesky that tells an indefinite matrix from a merely singular one.
+///
+/// Every inequality side i of a problem has a slack t_i >= 0 and a multiplier lam_i >= 0 with
+/// complementarity lam_i t_i = 0. A side whose `mask` entry is 0 is no constraint (an infinite bound,
+/// or a side eliminated by the structure analysis): its lam and t stay at 0 and 1 and take no step.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+
+#include "legqp/core/storage.hpp"
+
+namespace legqp::detail {
+
+/// Outcome of a Cholesky attempt.
+enum class CholResult { kOk, kSingular, kIndefinite };
+
+/// \brief In-place lower Cholesky of the leading n x n block of M (upper triangle left untouched).
+///
+/// Pivots below `-neg_tol * scale` mean the matrix is indefinite (not convex); pivots in
+/// [-neg_tol, tiny] * scale mean it is singular to working precision. `scale` is the largest diagonal
+/// entry (at least 1). On kOk the lower triangle holds L with M = L L'.
+template <class Derived>
+CholResult cholesky_lower(Eigen::MatrixBase<Derived>& M, Eigen::Index n, double neg_tol = 1e-9,
+                          double tiny = 1e-14) noexcept {
+  double scale = 1.0;
+  for (Eigen::Index j = 0; j < n; ++j) scale = std::max(scale, std::abs(M(j, j)));
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double d = M(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= M(j, k) * M(j, k);
+    if (!(d > tiny * scale)) return d < -neg_tol * scale || std::isnan(d) ? CholResult::kIndefinite : CholResult::kSingular;
+    d = std::sqrt(d);
+    M(j, j) = d;
+    const double inv = 1.0 / d;
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double s = M(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) s -= M(i, k) * M(j, k);
+      M(i, j) = s * inv;
+    }
+  }
+  return CholResult::kOk;
+}
+
+/// X <- L^{-1} X for the lower factor L of `cholesky_lower` (plain loops: the sizes are small and fixed).
+template <class ML, class MX>
+inline void solve_lower(const ML& L, MX& X) noexcept {
+  const Eigen::Index n = L.rows();
+  for (Eigen::Index c = 0; c < X.cols(); ++c)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double s = X(i, c);
+      for (Eigen::Index k = 0; k < i; ++k) s -= L(i, k) * X(k, c);
+      X(i, c) = s / L(i, i);
+    }
+}
+
+/// x <- L^{-T} x for the lower factor L.
+template <class ML, class V>
+inline void solve_lower_transpose(const ML& L, V& x) noexcept {
+  const Eigen::Index n = L.rows();
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    double s = x[i];
+    for (Eigen::Index k = i + 1; k < n; ++k) s -= L(k, i) * x[k];
+    x[i] = s / L(i, i);
+  }
+}
+
+/// Largest alpha in (0, 1] with v + alpha dv >= 0 on the unmasked entries.
+template <class V, class DV, class M>
+inline double max_step(const V& v, const DV& dv, const M& mask, double alpha) noexcept {
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (mask[i] != 0.0 && dv[i] < 0.0) alpha = std::min(alpha, -v[i] / dv[i]);
+  return alpha;
+}
+
+/// HPIPM's fraction to the boundary: about 0.99 of a short step, nearly all of a full one.
+inline double damp_step(double alpha) noexcept {
+  return alpha < 1.0 ? alpha * ((1.0 - alpha) * 0.99 + alpha * 0.9999999) : 1.0;
+}
+
+/// Sum of lam_i (t_i + a_p dt_i)(...) over unmasked sides after a trial step (for Mehrotra's mu_aff).
+template <class V>
+inline double trial_comp_sum(const V& lam, const V& dlam, const V& t, const V& dt, const V& mask, double ap,
+                             double ad) noexcept {
+  double s = 0.0;
+  for (Eigen::Index i = 0; i < lam.size(); ++i)
+    if (mask[i] != 0.0) s += (lam[i] + ad * dlam[i]) * (t[i] + ap * dt[i]);
+  return s;
+}
+
+/// Mehrotra's centring parameter sigma = (mu_aff / mu)^3, clipped to [0, 1].
+inline double mehrotra_sigma(double mu_aff, double mu) noexcept {
+  if (!(mu > 0.0)) return 0.0;
+  const double r = std::clamp(mu_aff / mu, 0.0, 1.0);
+  return r * r * r;
+}
+
+/// Smallest value a slack or multiplier keeps after an update (HPIPM lam_min / t_min).
+inline constexpr double kIpmFloor = 1e-16;
+
+}  // namespace legqp::detail

@@ -1,0 +1,897 @@
+#pragma once
+/// \file riccati_ipm.hpp
+/// \brief Primal-dual interior-point solver for OCP QPs with a Riccati recursion on fixed-size stage
+/// blocks (HPIPM-class, with HPIPM's modes speed_abs / speed / balance / robust).
+///
+/// Method: Mehrotra predictor-corrector with HPIPM's conditional corrector and fraction-to-boundary
+/// rule, on the "delta" Newton system (residual right-hand side). Before iterating, the structure is
+/// analysed: inputs fixed by lbu == ubu become equalities and are eliminated exactly (their rows and
+/// columns of the Riccati system are decoupled), general rows whose value is then fixed are checked and
+/// dropped, and infinite bound sides are no constraints. Their multipliers are recovered afterwards from
+/// stationarity, so the returned point is a KKT point of the original problem. Deviations from HPIPM are
+/// listed in docs/ipm.md.
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "legqp/core/numeric.hpp"
+#include "legqp/core/solver.hpp"
+#include "legqp/core/status.hpp"
+#include "legqp/core/storage.hpp"
+#include "legqp/core/timer.hpp"
+#include "legqp/qp/kkt.hpp"
+#include "legqp/qp/ocp_qp.hpp"
+#include "legqp/solvers/ipm/ipm_core.hpp"
+#include "legqp/solvers/ipm_settings.hpp"
+
+namespace legqp {
+
+namespace detail {
+
+/// Workspace of one stage of the Riccati IPM. Constraint sides are ordered [lower (nh); upper (nh)] with
+/// nh = nbu + nbx + ng rows ordered [input boxes; state boxes; general rows].
+template <class Shape>
+struct RiccatiIpmStage {
+  static constexpr int nx = Shape::nx, nu = Shape::nu, nbu = Shape::nbu, nbx = Shape::nbx, ng = Shape::ng,
+                       nxn = Shape::nx_next;
+  static constexpr int nh = nbu + nbx + ng, nc = 2 * nh;
+  // iterate
+  Vec<nu> u = Vec<nu>::Zero();
+  Vec<nx> x = Vec<nx>::Zero();
+  Vec<nxn> pi = Vec<nxn>::Zero();
+  Vec<nc> t = Vec<nc>::Ones();
+  Vec<nc> lam = Vec<nc>::Zero();
+  // structure: which sides are constraints, which inputs are fixed (eliminated)
+  Vec<nc> mask = Vec<nc>::Zero();
+  Vec<nu> fixed = Vec<nu>::Zero();
+  Vec<nu> ufix = Vec<nu>::Zero();
+  bool has_C = false;
+  std::array<int, ng * nu> d_cols{};  // nonzero columns of each row of D (rows touch few inputs)
+  std::array<int, ng> d_count{};
+  // residuals: stationarity in u and x, dynamics, inequalities (v - lo - t, up - v - t), complementarity rhs
+  Vec<nu> ru = Vec<nu>::Zero();
+  Vec<nx> rx = Vec<nx>::Zero();
+  Vec<nxn> rb = Vec<nxn>::Zero();
+  Vec<nc> rd = Vec<nc>::Zero();
+  Vec<nc> rm = Vec<nc>::Zero();
+  // Newton step, and the affine step's second-order term for the corrector
+  Vec<nu> du = Vec<nu>::Zero();
+  Vec<nx> dx = Vec<nx>::Zero();
+  Vec<nxn> dpi = Vec<nxn>::Zero();
+  Vec<nc> dt = Vec<nc>::Zero();
+  Vec<nc> dlam = Vec<nc>::Zero();
+  Vec<nc> corr = Vec<nc>::Zero();
+  // factorisation: L L' = R + B'PB (+ barrier), W = L^{-1}(S + B'PA), P, p the cost-to-go of this stage
+  Vec<nh> gam_h = Vec<nh>::Zero();  // lam/t summed over both sides of each row
+  Mat<nu, nu> L = Mat<nu, nu>::Zero();
+  Mat<nu, nx> W = Mat<nu, nx>::Zero();
+  Mat<nx, nx> P = Mat<nx, nx>::Zero();
+  Vec<nx> p = Vec<nx>::Zero();
+  Vec<nu> w = Vec<nu>::Zero();
+};
+
+template <class T>
+using Bare = std::remove_cv_t<std::remove_reference_t<T>>;
+
+// d += a * b (or -=, or =), skipped at compile time when a dimension is zero (Eigen's products do not
+// accept every zero-size combination, and there is nothing to compute).
+template <class X>
+inline constexpr bool kNonEmpty = (Bare<X>::RowsAtCompileTime != 0 && Bare<X>::ColsAtCompileTime != 0);
+
+template <class D, class A, class B>
+inline void gemm_add(D&& d, const A& a, const B& b) noexcept {
+  if constexpr (kNonEmpty<D> && kNonEmpty<A> && kNonEmpty<B>) d.noalias() += a.lazyProduct(b);
+}
+template <class D, class A, class B>
+inline void gemm_sub(D&& d, const A& a, const B& b) noexcept {
+  if constexpr (kNonEmpty<D> && kNonEmpty<A> && kNonEmpty<B>) d.noalias() -= a.lazyProduct(b);
+}
+template <class D, class A, class B>
+inline void gemm_set(D&& d, const A& a, const B& b) noexcept {
+  if constexpr (kNonEmpty<D> && kNonEmpty<A> && kNonEmpty<B>) {
+    d.noalias() = a.lazyProduct(b);
+  } else if constexpr (kNonEmpty<D>) {
+    d.setZero();
+  }
+}
+
+// v = [u(idxbu); x(idxbx); C x + D u].
+template <class St, class Wk, class VU, class VX, class Out>
+inline void constraint_values(const St& st, const Wk& wk, const VU& u, const VX& x, Out& v) noexcept {
+  constexpr int nbu = St::nbu, nbx = St::nbx, ng = St::ng;
+  for (int i = 0; i < nbu; ++i) v[i] = u[st.idxbu[i]];
+  for (int i = 0; i < nbx; ++i) v[nbu + i] = x[st.idxbx[i]];
+  if constexpr (ng > 0) {
+    detail::gemm_set(v.template segment<ng>(nbu + nbx), st.D, u);
+    if (wk.has_C) detail::gemm_add(v.template segment<ng>(nbu + nbx), st.C, x);
+  }
+}
+
+// gu += J_u' y, gx += J_x' y for a row-space vector y (nh).
+template <class St, class Wk, class Y, class GU, class GX>
+inline void add_jt(const St& st, const Wk& wk, const Y& y, GU& gu, GX& gx) noexcept {
+  constexpr int nbu = St::nbu, nbx = St::nbx, ng = St::ng;
+  for (int i = 0; i < nbu; ++i) gu[st.idxbu[i]] += y[i];
+  for (int i = 0; i < nbx; ++i) gx[st.idxbx[i]] += y[nbu + i];
+  if constexpr (ng > 0) {
+    detail::gemm_add(gu, st.D.transpose(), y.template segment<ng>(nbu + nbx));
+    if (wk.has_C) detail::gemm_add(gx, st.C.transpose(), y.template segment<ng>(nbu + nbx));
+  }
+}
+
+// Bound of side i (lower sides first) as stored in the problem.
+template <class St>
+inline void row_bounds(const St& st, int i, double& lo, double& up) noexcept {
+  constexpr int nbu = St::nbu, nbx = St::nbx;
+  if (i < nbu) {
+    lo = st.lbu[i];
+    up = st.ubu[i];
+  } else if (i < nbu + nbx) {
+    lo = st.lbx[i - nbu];
+    up = st.ubx[i - nbu];
+  } else {
+    lo = st.lg[i - nbu - nbx];
+    up = st.ug[i - nbu - nbx];
+  }
+}
+
+}  // namespace detail
+
+/// \brief Riccati-recursion interior-point solver for `OcpQp<Layout>` (HPIPM-class).
+///
+/// \par Allocation
+/// none in solve(): the workspace is a per-stage array of fixed-size blocks owned by the object
+/// (large horizons make the object large: keep it as a member or on the heap).
+/// \par Warm start
+/// `kPrimal` keeps u, x of the given solution; `kPrimalDual` keeps u, x, pi and the multipliers (slacks
+/// are rebuilt from the primal point).
+template <class Qp>
+class RiccatiIpm {
+ public:
+  using Problem = Qp;
+  using Layout = typename Qp::layout;
+  using Solution = OcpSolution<Layout>;
+  using Settings = IpmSettings;
+
+  explicit RiccatiIpm(const IpmSettings& s = IpmSettings::for_mode(IpmMode::kSpeed)) : settings_(s) {}
+
+  IpmSettings& settings() noexcept { return settings_; }
+  const IpmSettings& settings() const noexcept { return settings_; }
+
+  /// Solves `qp`; the result (and, for a warm start, the starting point) is in `sol`.
+  SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
+    Stopwatch clock;
+    SolveInfo info;
+    info.status = validate(qp);
+    if (info.status != Status::kSolved) return finish_invalid(qp, sol, info, clock);
+    if (!analyse(qp)) {
+      info.status = Status::kPrimalInfeasible;
+      return finish_invalid(qp, sol, info, clock);
+    }
+    // Convexity probe: factorise the equality-constrained problem (no barrier). It also gives the
+    // minimiser of that problem, a cold start that satisfies the dynamics.
+    reg_ = settings_.reg_prim;
+    set_point_zero(qp);
+    compute_residuals(qp, /*with_ineq=*/false);
+    const detail::CholResult probe = factorize(qp, /*barrier=*/false);
+    ++info.factorizations;
+    if (probe == detail::CholResult::kIndefinite) {
+      info.status = Status::kNotConvex;
+      return finish_invalid(qp, sol, info, clock);
+    }
+    if (ws == WarmStart::kNone) {
+      if (probe == detail::CholResult::kOk) {
+        solve_newton(qp, /*barrier=*/false);
+        apply_primal_step(1.0);
+        apply_dual_step(1.0);
+      }
+      init_slacks(qp, /*keep_dual=*/false);
+    } else {
+      load_warm(qp, sol, ws == WarmStart::kPrimalDual);
+    }
+    reg_ = settings_.reg_prim;
+
+    const bool abs_form = settings_.abs_form;
+    double mu = compute_residuals(qp, true);
+    int it = 0;
+    Status st = Status::kMaxIterations;
+    double alpha_p = 1.0, alpha_d = 1.0;
+    while (true) {
+      if (!all_finite_iterate()) {
+        st = Status::kNumericalFailure;
+        break;
+      }
+      if (converged(mu, abs_form)) {
+        st = Status::kSolved;
+        break;
+      }
+      if (it >= settings_.max_iter) {
+        st = Status::kMaxIterations;
+        break;
+      }
+      if (alpha_p < settings_.alpha_min || alpha_d < settings_.alpha_min) {
+        st = Status::kNumericalFailure;
+        break;
+      }
+      if (clock.exceeded(settings_.time_budget_s)) {
+        st = Status::kTimeLimit;
+        break;
+      }
+      // Factorise with the barrier terms; a breakdown is retried with a growing regularisation.
+      detail::CholResult fr = factorize(qp, true);
+      ++info.factorizations;
+      for (int retry = 0; fr != detail::CholResult::kOk && retry < 4; ++retry) {
+        reg_ = std::max(reg_ * 100.0, 1e-10);
+        fr = factorize(qp, true);
+        ++info.factorizations;
+      }
+      if (fr != detail::CholResult::kOk) {
+        st = Status::kNumericalFailure;
+        break;
+      }
+      // Predictor (affine scaling).
+      set_comp_rhs(0.0, false);
+      solve_newton(qp, true);
+      double ap = 1.0, ad = 1.0;
+      step_lengths(ap, ad);
+      const double mu_aff = trial_mu(ap, ad);
+      const double sigma = detail::mehrotra_sigma(mu_aff, mu);
+      const double target = std::max(sigma * mu, detail::kIpmFloor);
+      // Corrector: second-order term of the affine step plus centring.
+      store_corr();
+      set_comp_rhs(target, true);
+      solve_newton(qp, true);
+      step_lengths(ap, ad);
+      if (settings_.cond_pred_corr && trial_mu(ap, ad) > 2.0 * mu_aff) {
+        set_comp_rhs(target, false);
+        solve_newton(qp, true);
+        step_lengths(ap, ad);
+      }
+      alpha_p = detail::damp_step(ap);
+      alpha_d = detail::damp_step(ad);
+      if (!settings_.split_step) alpha_p = alpha_d = std::min(alpha_p, alpha_d);
+      apply_primal_step(alpha_p);
+      apply_dual_step(alpha_d);
+      ++it;
+      mu = compute_residuals(qp, true);
+    }
+    info.iterations = it;
+    write_solution(qp, sol);
+    info.objective = objective(qp, sol);
+    const KktResidual res = kkt_residual(qp, sol);
+    info.res_stat = res.stat;
+    info.res_eq = res.eq;
+    info.res_ineq = res.ineq;
+    info.res_comp = res.comp;
+    if (st == Status::kSolved && !sol.all_finite()) st = Status::kNumericalFailure;
+    if (st != Status::kSolved && looks_infeasible()) st = Status::kPrimalInfeasible;
+    info.status = st;
+    info.solve_time_s = clock.elapsed();
+    return info;
+  }
+
+ private:
+  using Work = StageArray<Layout, detail::RiccatiIpmStage>;
+
+  // ---- structure analysis ---------------------------------------------------------------------
+  // Marks constraint sides, fixed inputs and rows fixed by them; false when fixed data contradict a bound.
+  bool analyse(const Problem& qp) noexcept {
+    bool feasible = true;
+    num_sides_ = 0;
+    for_each_stage(
+        [&](int k, const auto& st, auto& w) {
+          using St = detail::Bare<decltype(st)>;
+          constexpr int nu = St::nu, nbu = St::nbu, nbx = St::nbx, ng = St::ng, nh = nbu + nbx + ng;
+          w.has_C = ng > 0 && St::nx > 0 && st.C.cwiseAbs().maxCoeff() > 0.0;
+          w.fixed.setZero();
+          w.ufix.setZero();
+          for (int i = 0; i < nbu; ++i) {
+            const double l = st.lbu[i], u = st.ubu[i];
+            if (finite_lower(l) && finite_upper(u) && u - l <= 1e-12 * (1.0 + std::abs(l))) {
+              const int j = st.idxbu[i];
+              if (w.fixed[j] != 0.0) {
+                // Fixed twice: the values must agree.
+                if (std::abs(w.ufix[j] - 0.5 * (l + u)) > 1e-9 * (1.0 + std::abs(l))) feasible = false;
+              } else {
+                w.fixed[j] = 1.0;
+                w.ufix[j] = 0.5 * (l + u);
+              }
+            }
+          }
+          for (int i = 0; i < nh; ++i) {
+            double lo, up;
+            detail::row_bounds(st, i, lo, up);
+            bool drop = false;
+            double val = 0.0;
+            if (i < nbu) {
+              const int j = st.idxbu[i];
+              if (w.fixed[j] != 0.0) {
+                drop = true;
+                val = w.ufix[j];
+              }
+            } else if (i >= nbu + nbx) {
+              if constexpr (ng > 0) {
+                const int g = i - nbu - nbx;
+                drop = k == 0 || !w.has_C || st.C.row(g).cwiseAbs().maxCoeff() == 0.0;
+                for (int j = 0; j < nu && drop; ++j) drop = (st.D(g, j) == 0.0 || w.fixed[j] != 0.0);
+                if (drop) {
+                  if constexpr (nu > 0) val = st.D.row(g).dot(w.ufix);
+                  if constexpr (St::nx == Problem::nx0 && St::nx > 0) {
+                    if (k == 0) val += st.C.row(g).dot(qp.x0);
+                  }
+                }
+              }
+            }
+            if (drop) {
+              const double tol = 1e-9 * (1.0 + std::abs(val));
+              if ((finite_lower(lo) && val < lo - tol) || (finite_upper(up) && val > up + tol)) feasible = false;
+              w.mask[i] = w.mask[nh + i] = 0.0;
+            } else {
+              w.mask[i] = finite_lower(lo) ? 1.0 : 0.0;
+              w.mask[nh + i] = finite_upper(up) ? 1.0 : 0.0;
+            }
+          }
+          for (int g = 0; g < ng; ++g) {
+            w.d_count[g] = 0;
+            for (int j = 0; j < nu; ++j)
+              if (st.D(g, j) != 0.0 && w.fixed[j] == 0.0) w.d_cols[g * nu + w.d_count[g]++] = j;
+          }
+          num_sides_ += static_cast<int>(w.mask.sum());
+        },
+        qp.stages, work_);
+    return feasible;
+  }
+
+  // ---- iterate handling -------------------------------------------------------------------------
+  void set_point_zero(const Problem& qp) noexcept {
+    for_each_stage(
+        [&](int k, auto& w) {
+          w.u = w.ufix;
+          w.x.setZero();
+          if (k == 0) set_x0(qp, w);
+          w.pi.setZero();
+          w.lam.setZero();
+          w.t.setOnes();
+          w.dt.setZero();
+          w.dlam.setZero();
+        },
+        work_);
+  }
+
+  template <class Wk>
+  static void set_x0(const Problem& qp, Wk& w) noexcept {
+    if constexpr (Wk::nx == Problem::nx0 && Wk::nx > 0) w.x = qp.x0;
+  }
+
+  // Slacks from the primal point; boxes are pushed inside by thr first (HPIPM's t0_init = 2 rule).
+  void init_slacks(const Problem& qp, bool keep_dual) noexcept {
+    constexpr double thr = 0.1;
+    const double mu0 = settings_.mu0;
+    for_each_stage(
+        [&](int k, const auto& st, auto& w) {
+          using St = detail::Bare<decltype(st)>;
+          constexpr int nbu = St::nbu, nbx = St::nbx, nh = St::nbu + St::nbx + St::ng;
+          // Push boxed variables inside their boxes.
+          for (int i = 0; i < nbu + nbx; ++i) {
+            if (w.mask[i] == 0.0 && w.mask[nh + i] == 0.0) continue;
+            double lo, up;
+            detail::row_bounds(st, i, lo, up);
+            double& z = i < nbu ? w.u[st.idxbu[i]] : w.x[st.idxbx[i - nbu]];
+            if (i >= nbu && k == 0) continue;
+            const bool hl = w.mask[i] != 0.0, hu = w.mask[nh + i] != 0.0;
+            if (hl && hu && up - lo < 2.0 * thr) {
+              z = 0.5 * (lo + up);
+            } else {
+              if (hl && z < lo + thr) z = lo + thr;
+              if (hu && z > up - thr) z = up - thr;
+            }
+          }
+          Vec<nh> v;
+          detail::constraint_values(st, w, w.u, w.x, v);
+          for (int i = 0; i < nh; ++i) {
+            double lo, up;
+            detail::row_bounds(st, i, lo, up);
+            set_side(w, i, v[i] - lo, thr, mu0, keep_dual);
+            set_side(w, nh + i, up - v[i], thr, mu0, keep_dual);
+          }
+        },
+        qp.stages, work_);
+  }
+
+  template <class Wk>
+  static void set_side(Wk& w, int i, double slack, double tmin, double mu0, bool keep_dual) noexcept {
+    if (w.mask[i] == 0.0) {
+      w.t[i] = 1.0;
+      w.lam[i] = 0.0;
+      return;
+    }
+    w.t[i] = std::max(slack, tmin);
+    w.lam[i] = keep_dual ? std::max(w.lam[i], tmin) : mu0 / w.t[i];
+  }
+
+  void load_warm(const Problem& qp, const Solution& sol, bool dual) noexcept {
+    for_each_stage(
+        [&](int k, auto& w, const auto& s) {
+          using Wk = detail::Bare<decltype(w)>;
+          constexpr int nbu = Wk::nbu, nbx = Wk::nbx, ng = Wk::ng, nh = Wk::nh;
+          for (int j = 0; j < Wk::nu; ++j) w.u[j] = w.fixed[j] != 0.0 ? w.ufix[j] : s.u[j];
+          w.x = s.x;
+          if (k == 0) set_x0(qp, w);
+          if (dual) {
+            w.pi = s.pi;
+            w.lam.template segment<nbu>(0) = s.lam_lbu;
+            w.lam.template segment<nbx>(nbu) = s.lam_lbx;
+            w.lam.template segment<ng>(nbu + nbx) = s.lam_lg;
+            w.lam.template segment<nbu>(nh) = s.lam_ubu;
+            w.lam.template segment<nbx>(nh + nbu) = s.lam_ubx;
+            w.lam.template segment<ng>(nh + nbu + nbx) = s.lam_ug;
+          } else {
+            w.pi.setZero();
+          }
+          // Non-finite warm data is replaced by a cold value.
+          if (!legqp::all_finite(w.u) || !legqp::all_finite(w.x) || !legqp::all_finite(w.pi) ||
+              !legqp::all_finite(w.lam)) {
+            w.u = w.ufix;
+            w.x.setZero();
+            if (k == 0) set_x0(qp, w);
+            w.pi.setZero();
+            w.lam.setZero();
+          }
+        },
+        work_, sol.stages);
+    if (!dual) {
+      init_slacks(qp, false);
+      return;
+    }
+    // Hot start: slacks from the primal point, both kept off zero so the first step can move.
+    const double floor_t = settings_.warm_floor;
+    for_each_stage(
+        [&](int, const auto& st, auto& w) {
+          using St = detail::Bare<decltype(st)>;
+          constexpr int nh = St::nbu + St::nbx + St::ng;
+          Vec<nh> v;
+          detail::constraint_values(st, w, w.u, w.x, v);
+          for (int i = 0; i < nh; ++i) {
+            double lo, up;
+            detail::row_bounds(st, i, lo, up);
+            set_side(w, i, v[i] - lo, floor_t, 0.0, true);
+            set_side(w, nh + i, up - v[i], floor_t, 0.0, true);
+          }
+        },
+        qp.stages, work_);
+  }
+
+  // ---- residuals ------------------------------------------------------------------------------
+  // Computes every residual at the current point, their norms, and returns mu (mean complementarity).
+  double compute_residuals(const Problem& qp, bool with_ineq) noexcept {
+    double stat = 0.0, eq = 0.0, ineq = 0.0, comp = 0.0, sum_comp = 0.0;
+    for_each_stage(
+        [&](int k, const auto& st, auto& w) {
+          using St = detail::Bare<decltype(st)>;
+          constexpr int nh = St::nbu + St::nbx + St::ng;
+          detail::gemm_set(w.ru, st.R, w.u);
+          detail::gemm_add(w.ru, st.S, w.x);
+          w.ru += st.r;
+          detail::gemm_set(w.rx, st.Q, w.x);
+          detail::gemm_add(w.rx, st.S.transpose(), w.u);
+          w.rx += st.q;
+          if constexpr (St::nx_next > 0) {
+            detail::gemm_add(w.ru, st.B.transpose(), w.pi);
+            detail::gemm_add(w.rx, st.A.transpose(), w.pi);
+          }
+          if (with_ineq) {
+            Vec<nh> v;
+            detail::constraint_values(st, w, w.u, w.x, v);
+            for (int i = 0; i < nh; ++i) {
+              double lo, up;
+              detail::row_bounds(st, i, lo, up);
+              w.rd[i] = w.mask[i] != 0.0 ? v[i] - lo - w.t[i] : 0.0;
+              w.rd[nh + i] = w.mask[nh + i] != 0.0 ? up - v[i] - w.t[nh + i] : 0.0;
+            }
+            const Vec<nh> y = w.lam.template tail<nh>() - w.lam.template head<nh>();
+            detail::add_jt(st, w, y, w.ru, w.rx);
+            for (int i = 0; i < 2 * nh; ++i) {
+              if (w.mask[i] == 0.0) continue;
+              ineq = std::max(ineq, std::abs(w.rd[i]));
+              const double c = w.lam[i] * w.t[i];
+              comp = std::max(comp, c);
+              sum_comp += c;
+            }
+          } else {
+            w.rd.setZero();
+          }
+          for (int j = 0; j < St::nu; ++j) {
+            if (w.fixed[j] != 0.0) w.ru[j] = 0.0;
+            stat = std::max(stat, std::abs(w.ru[j]));
+          }
+          (void)k;
+        },
+        qp.stages, work_);
+    for_each_step(
+        [&](int, auto cur, auto nxt) {
+          const auto& [st, w] = cur;
+          auto& [stn, wn] = nxt;
+          (void)stn;
+          detail::gemm_set(w.rb, st.A, w.x);
+          detail::gemm_add(w.rb, st.B, w.u);
+          w.rb += st.b - wn.x;
+          wn.rx -= w.pi;
+          eq = std::max(eq, w.rb.template lpNorm<Eigen::Infinity>());
+          stat = std::max(stat, wn.rx.template lpNorm<Eigen::Infinity>());
+        },
+        qp.stages, work_);
+    res_stat_ = stat;
+    res_eq_ = eq;
+    res_ineq_ = ineq;
+    res_comp_ = comp;
+    mu_ = num_sides_ > 0 ? sum_comp / num_sides_ : 0.0;
+    return mu_;
+  }
+
+  bool converged(double mu, bool abs_form) const noexcept {
+    if (abs_form) return mu <= settings_.tol_comp && res_eq_ <= settings_.tol_stat && res_ineq_ <= settings_.tol_stat;
+    return res_stat_ <= settings_.tol_stat && res_eq_ <= settings_.tol_eq && res_ineq_ <= settings_.tol_ineq &&
+           res_comp_ <= settings_.tol_comp;
+  }
+
+  // ---- Newton system --------------------------------------------------------------------------
+  // Stage matrices with the barrier terms: Rt = R + reg + J_u'GJ_u, St = S + D'G C, Qt = Q + reg + J_x'GJ_x.
+  template <class St, class Wk, class MR, class MS, class MQ>
+  void barrier_blocks(const St& st, Wk& w, bool barrier, MR& Rt, MS& Stt, MQ& Qt) const noexcept {
+    constexpr int nbu = St::nbu, nbx = St::nbx, ng = St::ng, nh = nbu + nbx + ng;
+    Rt = st.R;
+    Rt.diagonal().array() += reg_;
+    Stt = st.S;
+    Qt = st.Q;
+    Qt.diagonal().array() += reg_;
+    if (!barrier) {
+      w.gam_h.setZero();
+      return;
+    }
+    for (int i = 0; i < nh; ++i)
+      w.gam_h[i] = w.lam[i] / w.t[i] * w.mask[i] + w.lam[nh + i] / w.t[nh + i] * w.mask[nh + i];
+    for (int i = 0; i < nbu; ++i) Rt(st.idxbu[i], st.idxbu[i]) += w.gam_h[i];
+    for (int i = 0; i < nbx; ++i) Qt(st.idxbx[i], st.idxbx[i]) += w.gam_h[nbu + i];
+    if constexpr (ng > 0) {
+      // D' G D as rank-one terms over the nonzero (free) columns of each row.
+      for (int g = 0; g < ng; ++g) {
+        const double gam = w.gam_h[nbu + nbx + g];
+        if (gam == 0.0) continue;
+        const int cnt = w.d_count[g];
+        for (int a = 0; a < cnt; ++a) {
+          const int ja = w.d_cols[g * St::nu + a];
+          const double da = gam * st.D(g, ja);
+          for (int b = 0; b < cnt; ++b) {
+            const int jb = w.d_cols[g * St::nu + b];
+            Rt(ja, jb) += da * st.D(g, jb);
+          }
+          if constexpr (St::nx > 0) {
+            if (w.has_C) Stt.row(ja) += da * st.C.row(g);
+          }
+        }
+        if constexpr (St::nx > 0) {
+          if (w.has_C) Qt.noalias() += (gam * st.C.row(g).transpose()).lazyProduct(st.C.row(g));
+        }
+      }
+    }
+  }
+
+  template <class Wk, class MR, class MS>
+  static void decouple_fixed(const Wk& w, MR& Rk, MS& Sk) noexcept {
+    for (int j = 0; j < Wk::nu; ++j) {
+      if (w.fixed[j] == 0.0) continue;
+      Rk.row(j).setZero();
+      Rk.col(j).setZero();
+      Rk(j, j) = 1.0;
+      Sk.row(j).setZero();
+    }
+  }
+
+  // Backward Riccati factorisation (classical form: Cholesky of the reduced input Hessian only).
+  detail::CholResult factorize(const Problem& qp, bool barrier) noexcept {
+    detail::CholResult result = detail::CholResult::kOk;
+    {
+      const auto& st = qp.stages.terminal();
+      auto& w = work_.terminal();
+      using St = detail::Bare<decltype(st)>;
+      Mat<St::nu, St::nu> Rt;
+      Mat<St::nu, St::nx> Stt;
+      barrier_blocks(st, w, barrier, Rt, Stt, w.P);
+    }
+    for_each_step_reverse(
+        [&](int, auto cur, auto nxt) {
+          if (result == detail::CholResult::kIndefinite) return;
+          const auto& [st, w0] = cur;
+          auto& w = const_cast<detail::Bare<decltype(w0)>&>(w0);
+          const auto& [stn, wn] = nxt;
+          (void)stn;
+          using St = detail::Bare<decltype(st)>;
+          constexpr int nx = St::nx, nu = St::nu, nxn = St::nx_next;
+          Mat<nu, nu> Rk;
+          Mat<nu, nx> Sk;
+          Mat<nx, nx> Qk;
+          barrier_blocks(st, w, barrier, Rk, Sk, Qk);
+          Mat<nu, nxn> BtP;
+          detail::gemm_set(BtP, st.B.transpose(), wn.P);
+          detail::gemm_add(Rk, BtP, st.B);
+          decouple_fixed(w, Rk, Sk);
+          w.L = Rk;
+          const detail::CholResult r = detail::cholesky_lower(w.L, nu);
+          if (r == detail::CholResult::kIndefinite) {
+            result = r;
+            return;
+          }
+          if (r == detail::CholResult::kSingular) {
+            // Singular to working precision: continue on a regularised copy (the probe classifies every stage;
+            // the IPM retries with a larger regularisation).
+            result = detail::CholResult::kSingular;
+            w.L = Rk;
+            w.L.diagonal().array() += 1e-8 * (1.0 + Rk.diagonal().cwiseAbs().maxCoeff());
+            if (detail::cholesky_lower(w.L, nu) != detail::CholResult::kOk) {
+              result = detail::CholResult::kIndefinite;
+              return;
+            }
+          }
+          if constexpr (nx > 0) {
+            detail::gemm_add(Sk, BtP, st.A);
+            decouple_fixed(w, Rk, Sk);
+            w.W = Sk;
+            detail::solve_lower(w.L, w.W);
+            Mat<nx, nxn> AtP;
+            detail::gemm_set(AtP, st.A.transpose(), wn.P);
+            w.P = Qk;
+            detail::gemm_add(w.P, AtP, st.A);
+            detail::gemm_sub(w.P, w.W.transpose(), w.W);
+          }
+        },
+        qp.stages, work_);
+    return result;
+  }
+
+  // Complementarity right-hand side: rm = lam t (+ dt_aff dlam_aff) - target on real sides.
+  void set_comp_rhs(double target, bool second_order) noexcept {
+    for_each_stage(
+        [&](int, auto& w) {
+          for (int i = 0; i < w.rm.size(); ++i)
+            w.rm[i] = w.mask[i] != 0.0 ? w.lam[i] * w.t[i] - target + (second_order ? w.corr[i] : 0.0) : 0.0;
+        },
+        work_);
+  }
+
+  void store_corr() noexcept {
+    for_each_stage([&](int, auto& w) { w.corr = w.dt.cwiseProduct(w.dlam); }, work_);
+  }
+
+  // Reduced gradient of a stage: residual plus J'(gam_l - gam_u), gam = (rm + lam rd) / t.
+  template <class St, class Wk, class GU, class GX>
+  static void reduced_gradient(const St& st, const Wk& w, bool barrier, GU& gu, GX& gx) noexcept {
+    constexpr int nh = St::nbu + St::nbx + St::ng;
+    gu = w.ru;
+    gx = w.rx;
+    if (!barrier) return;
+    Vec<nh> y;
+    for (int i = 0; i < nh; ++i) {
+      const double gl = w.mask[i] != 0.0 ? (w.rm[i] + w.lam[i] * w.rd[i]) / w.t[i] : 0.0;
+      const double gup = w.mask[nh + i] != 0.0 ? (w.rm[nh + i] + w.lam[nh + i] * w.rd[nh + i]) / w.t[nh + i] : 0.0;
+      y[i] = gl - gup;
+    }
+    add_jt_static(st, w, y, gu, gx);
+  }
+  template <class St, class Wk, class Y, class GU, class GX>
+  static void add_jt_static(const St& st, const Wk& w, const Y& y, GU& gu, GX& gx) noexcept {
+    detail::add_jt(st, w, y, gu, gx);
+  }
+
+  // Solves the Newton system with the current factorisation and right-hand sides; fills the step.
+  void solve_newton(const Problem& qp, bool barrier) noexcept {
+    {
+      const auto& st = qp.stages.terminal();
+      auto& w = work_.terminal();
+      using St = detail::Bare<decltype(st)>;
+      Vec<St::nu> gu;
+      reduced_gradient(st, w, barrier, gu, w.p);
+    }
+    for_each_step_reverse(
+        [&](int, auto cur, auto nxt) {
+          const auto& [st, w0] = cur;
+          auto& w = const_cast<detail::Bare<decltype(w0)>&>(w0);
+          const auto& [stn, wn] = nxt;
+          (void)stn;
+          using St = detail::Bare<decltype(st)>;
+          constexpr int nx = St::nx, nu = St::nu, nxn = St::nx_next;
+          Vec<nu> gu;
+          Vec<nx> gx;
+          reduced_gradient(st, w, barrier, gu, gx);
+          Vec<nxn> pc = wn.p;
+          detail::gemm_add(pc, wn.P, w.rb);
+          w.w = gu;
+          detail::gemm_add(w.w, st.B.transpose(), pc);
+          for (int j = 0; j < nu; ++j)
+            if (w.fixed[j] != 0.0) w.w[j] = 0.0;
+          detail::solve_lower(w.L, w.w);
+          if constexpr (nx > 0) {
+            w.p = gx;
+            detail::gemm_add(w.p, st.A.transpose(), pc);
+            detail::gemm_sub(w.p, w.W.transpose(), w.w);
+          }
+        },
+        qp.stages, work_);
+    for_each_step(
+        [&](int k, auto cur, auto nxt) {
+          const auto& [st, w0] = cur;
+          auto& w = const_cast<detail::Bare<decltype(w0)>&>(w0);
+          const auto& [stn, wn0] = nxt;
+          auto& wn = const_cast<detail::Bare<decltype(wn0)>&>(wn0);
+          (void)stn;
+          if (k == 0) w.dx.setZero();
+          w.du = w.w;
+          detail::gemm_add(w.du, w.W, w.dx);
+          detail::solve_lower_transpose(w.L, w.du);
+          w.du = -w.du;
+          wn.dx = w.rb;
+          detail::gemm_add(wn.dx, st.A, w.dx);
+          detail::gemm_add(wn.dx, st.B, w.du);
+          w.dpi = wn.p;
+          detail::gemm_add(w.dpi, wn.P, wn.dx);
+        },
+        qp.stages, work_);
+    if (!barrier) return;
+    for_each_stage(
+        [&](int, const auto& st, auto& w) {
+          using St = detail::Bare<decltype(st)>;
+          constexpr int nh = St::nbu + St::nbx + St::ng;
+          Vec<nh> dv;
+          detail::constraint_values(st, w, w.du, w.dx, dv);
+          for (int i = 0; i < nh; ++i) {
+            if (w.mask[i] != 0.0) {
+              w.dt[i] = dv[i] + w.rd[i];
+              w.dlam[i] = -(w.rm[i] + w.lam[i] * w.dt[i]) / w.t[i];
+            } else {
+              w.dt[i] = w.dlam[i] = 0.0;
+            }
+            const int j = nh + i;
+            if (w.mask[j] != 0.0) {
+              w.dt[j] = w.rd[j] - dv[i];
+              w.dlam[j] = -(w.rm[j] + w.lam[j] * w.dt[j]) / w.t[j];
+            } else {
+              w.dt[j] = w.dlam[j] = 0.0;
+            }
+          }
+        },
+        qp.stages, work_);
+  }
+
+  void step_lengths(double& ap, double& ad) noexcept {
+    ap = 1.0;
+    ad = 1.0;
+    for_each_stage(
+        [&](int, auto& w) {
+          ap = detail::max_step(w.t, w.dt, w.mask, ap);
+          ad = detail::max_step(w.lam, w.dlam, w.mask, ad);
+        },
+        work_);
+    if (!settings_.split_step) ap = ad = std::min(ap, ad);
+  }
+
+  double trial_mu(double ap, double ad) noexcept {
+    if (num_sides_ == 0) return 0.0;
+    double s = 0.0;
+    for_each_stage([&](int, auto& w) { s += detail::trial_comp_sum(w.lam, w.dlam, w.t, w.dt, w.mask, ap, ad); },
+                   work_);
+    return s / num_sides_;
+  }
+
+  void apply_primal_step(double a) noexcept {
+    for_each_stage(
+        [&](int k, auto& w) {
+          w.u += a * w.du;
+          if (k > 0) w.x += a * w.dx;
+          for (int i = 0; i < w.t.size(); ++i)
+            if (w.mask[i] != 0.0) w.t[i] = std::max(w.t[i] + a * w.dt[i], detail::kIpmFloor);
+        },
+        work_);
+  }
+  void apply_dual_step(double a) noexcept {
+    for_each_stage(
+        [&](int, auto& w) {
+          w.pi += a * w.dpi;
+          for (int i = 0; i < w.lam.size(); ++i)
+            if (w.mask[i] != 0.0) w.lam[i] = std::max(w.lam[i] + a * w.dlam[i], detail::kIpmFloor);
+        },
+        work_);
+  }
+
+  bool all_finite_iterate() noexcept {
+    bool ok = true;
+    for_each_stage(
+        [&](int, auto& w) {
+          ok = ok && legqp::all_finite(w.u) && legqp::all_finite(w.x) && legqp::all_finite(w.pi) &&
+               legqp::all_finite(w.lam) && legqp::all_finite(w.t);
+        },
+        work_);
+    return ok && std::isfinite(mu_);
+  }
+
+  // Diverging multipliers while the primal residual stalls: the constraints are contradictory.
+  bool looks_infeasible() noexcept {
+    if (res_eq_ <= 1e-6 && res_ineq_ <= 1e-6) return false;
+    double lam_max = 0.0;
+    for_each_stage([&](int, auto& w) { lam_max = std::max(lam_max, w.lam.cwiseProduct(w.mask).maxCoeff()); },
+                   work_);
+    return !(lam_max < 1e6);
+  }
+
+  // ---- output ---------------------------------------------------------------------------------
+  void write_solution(const Problem& qp, Solution& sol) noexcept {
+    for_each_stage(
+        [&](int k, const auto& st, auto& w, auto& s) {
+          using St = detail::Bare<decltype(st)>;
+          constexpr int nbu = St::nbu, nbx = St::nbx, ng = St::ng, nh = nbu + nbx + ng;
+          s.u = w.u;
+          s.x = w.x;
+          if (k == 0) set_x0_sol(qp, s);
+          s.pi = w.pi;
+          const Vec<2 * nh> lam = w.lam.cwiseProduct(w.mask);
+          s.lam_lbu = lam.template segment<nbu>(0);
+          s.lam_lbx = lam.template segment<nbx>(nbu);
+          s.lam_lg = lam.template segment<ng>(nbu + nbx);
+          s.lam_ubu = lam.template segment<nbu>(nh);
+          s.lam_ubx = lam.template segment<nbx>(nh + nbu);
+          s.lam_ug = lam.template segment<ng>(nh + nbu + nbx);
+          if (w.fixed.sum() == 0.0) return;
+          // Multipliers of eliminated bounds: the stationarity residual of a fixed input goes to its box.
+          Vec<St::nu> gu = st.r;
+          detail::gemm_add(gu, st.R, s.u);
+          detail::gemm_add(gu, st.S, s.x);
+          detail::gemm_add(gu, st.D.transpose(), s.lam_ug - s.lam_lg);
+          detail::gemm_add(gu, st.B.transpose(), s.pi);
+          for (int i = 0; i < nbu; ++i) gu[st.idxbu[i]] += s.lam_ubu[i] - s.lam_lbu[i];
+          for (int i = 0; i < nbu; ++i) {
+            const int j = st.idxbu[i];
+            if (w.fixed[j] == 0.0 || w.mask[i] != 0.0 || w.mask[nh + i] != 0.0) continue;
+            if (gu[j] > 0.0) {
+              s.lam_lbu[i] += gu[j];
+            } else {
+              s.lam_ubu[i] -= gu[j];
+            }
+            gu[j] = 0.0;
+          }
+        },
+        qp.stages, work_, sol.stages);
+  }
+
+  template <class S>
+  static void set_x0_sol(const Problem& qp, S& s) noexcept {
+    if constexpr (S::nx == Problem::nx0 && S::nx > 0) s.x = qp.x0;
+  }
+
+  // Invalid data: a finite, zero solution (x_0 = given state) and the status.
+  SolveInfo finish_invalid(const Problem& qp, Solution& sol, SolveInfo& info, const Stopwatch& clock) noexcept {
+    for_each_stage(
+        [&](int k, auto& s) {
+          s = detail::Bare<decltype(s)>{};
+          if (k == 0 && legqp::all_finite(qp.x0)) set_x0_sol(qp, s);
+        },
+        sol.stages);
+    info.solve_time_s = clock.elapsed();
+    return info;
+  }
+
+  IpmSettings settings_;
+  Work work_;
+  int num_sides_ = 0;
+  double reg_ = 0.0;
+  double mu_ = 0.0, res_stat_ = 0.0, res_eq_ = 0.0, res_ineq_ = 0.0, res_comp_ = 0.0;
+};
+
+/// RiccatiIpm takes stage-wise (sparse or partially condensed) OCP QPs.
+template <>
+struct solver_traits<RiccatiIpm> {
+  static constexpr bool accepts_ocp = true;
+  static constexpr bool accepts_dense = false;
+};
+
+}  // namespace legqp

@@ -1,0 +1,393 @@
+// RiccatiIpm: reference MPC files in every mode, random feasible OCP QPs with active constraints and fixed
+// inputs, equality-only problems against a dense KKT solve, bad data, allocation-free solves, warm starts.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <random>
+
+#include "alloc_counter.hpp"
+#include "io/ocp_json.hpp"
+#include "legqp/qp/kkt.hpp"
+#include "legqp/solvers/ocp/riccati_ipm.hpp"
+#include "test_paths.hpp"
+
+namespace {
+
+using legqp::IpmMode;
+using legqp::IpmSettings;
+using legqp::OcpQp;
+using legqp::OcpSolution;
+using legqp::RiccatiIpm;
+using legqp::Status;
+using legqp::WarmStart;
+
+static_assert(legqp::QpSolver<RiccatiIpm<OcpQp<legqp::io::MpcFileLayout<10>>>>);
+static_assert(legqp::solver_traits<RiccatiIpm>::accepts_ocp && !legqp::solver_traits<RiccatiIpm>::accepts_dense);
+
+template <int N>
+std::unique_ptr<OcpQp<legqp::io::MpcFileLayout<N>>> load_file(const std::string& rel) {
+  legqp::io::json doc;
+  std::string err;
+  auto qp = std::make_unique<OcpQp<legqp::io::MpcFileLayout<N>>>();
+  EXPECT_TRUE(legqp::io::read_json_file(legqp::test::shared_path(rel), doc, err)) << err;
+  EXPECT_TRUE(legqp::io::load_ocp_qp(doc, *qp, err)) << err;
+  return qp;
+}
+
+template <int N>
+using Mat = legqp::Mat<N, N>;
+template <int N>
+using Vec = legqp::Vec<N>;
+
+constexpr IpmMode kModes[] = {IpmMode::kSpeedAbs, IpmMode::kSpeed, IpmMode::kBalance, IpmMode::kRobust};
+
+template <int N>
+void check_reference(const std::string& rel, double obj_ref) {
+  using L = legqp::io::MpcFileLayout<N>;
+  auto qp = load_file<N>(rel);
+  for (IpmMode m : kModes) {
+    SCOPED_TRACE(std::string(legqp::to_string(m)));
+    auto solver = std::make_unique<RiccatiIpm<OcpQp<L>>>(IpmSettings::for_mode(m));
+    auto sol = std::make_unique<OcpSolution<L>>();
+    const legqp::SolveInfo info = solver->solve(*qp, *sol);
+    ASSERT_EQ(info.status, Status::kSolved);
+    EXPECT_LE(info.iterations, IpmSettings::for_mode(m).max_iter);
+    EXPECT_TRUE(sol->all_finite());
+    const double f = legqp::objective(*qp, *sol);
+    const auto res = legqp::kkt_residual(*qp, *sol);
+    const double tol = m == IpmMode::kSpeedAbs ? 1e-4 : (m == IpmMode::kSpeed ? 1e-6 : 1e-8);
+    EXPECT_NEAR(f, obj_ref, tol * std::abs(obj_ref));
+    EXPECT_NEAR(info.objective, f, 1e-12 * std::abs(f));
+    if (m != IpmMode::kSpeedAbs) {
+      EXPECT_LE(res.max(), tol);
+    }
+    // The reported residuals are the true ones of the original problem.
+    EXPECT_DOUBLE_EQ(info.res_stat, res.stat);
+    EXPECT_DOUBLE_EQ(info.res_comp, res.comp);
+    EXPECT_LE(res.max(), 1e-4);
+  }
+}
+
+TEST(RiccatiIpmReference, N10AllModes) { check_reference<10>("data/ocp/qp_N10.json", -23.981824798233); }
+TEST(RiccatiIpmReference, N20AllModes) { check_reference<20>("data/ocp/qp_N20.json", -50.439079575236); }
+
+// ---- random problems ----------------------------------------------------------------------------
+// N = 6, x0 given (4 states), 3 inputs (2 boxed), 2 general rows, 2 boxed states.
+using SmallLayout = legqp::UniformOcpLayout<6, 4, 4, 3, 2, 2, 2>;
+// Same with x0 eliminated (stage 0 has no state).
+using SmallLayoutNoX0 = legqp::UniformOcpLayout<6, 0, 4, 3, 3, 2, 1>;
+
+template <class M>
+void random_fill(M& m, std::mt19937& rng, double scale) {
+  std::uniform_real_distribution<double> d(-scale, scale);
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i) m(i, j) = d(rng);
+}
+
+// A feasible point first, then bounds around it (some tight so that they become active), a gradient that
+// pushes against them, and optionally inputs fixed by lbu == ubu with general rows that only see them.
+template <class L>
+void make_random(OcpQp<L>& qp, std::mt19937& rng, bool fix_inputs) {
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  random_fill(qp.x0, rng, 1.0);
+  OcpSolution<L> feas;
+  legqp::for_each_stage(
+      [&](int k, auto& st, auto& s) {
+        using St = std::remove_reference_t<decltype(st)>;
+        random_fill(st.A, rng, 0.5);
+        st.A.diagonal().array() += 0.8;
+        random_fill(st.B, rng, 1.0);
+        random_fill(st.b, rng, 0.3);
+        Mat<St::nu + St::nx> M;
+        random_fill(M, rng, 1.0);
+        Mat<St::nu + St::nx> H = M * M.transpose() * 0.3;
+        H.diagonal().array() += 0.05;
+        st.R = H.template topLeftCorner<St::nu, St::nu>();
+        st.S = H.template bottomLeftCorner<St::nx, St::nu>().transpose();
+        st.Q = H.template bottomRightCorner<St::nx, St::nx>();
+        random_fill(st.q, rng, 3.0);
+        random_fill(st.r, rng, 3.0);
+        random_fill(st.C, rng, 1.0);
+        random_fill(st.D, rng, 1.0);
+        random_fill(s.u, rng, 1.0);
+        if (k == 0) {
+          if constexpr (St::nx == OcpQp<L>::nx0) s.x = qp.x0;
+        }
+        (void)k;
+      },
+      qp.stages, feas.stages);
+  legqp::for_each_step(
+      [&](int, auto cur, auto nxt) {
+        auto& [st, s] = cur;
+        auto& [stn, sn] = nxt;
+        (void)stn;
+        sn.x = st.A * s.x + st.B * s.u + st.b;
+      },
+      qp.stages, feas.stages);
+  legqp::for_each_stage(
+      [&](int k, auto& st, auto& s) {
+        using St = std::remove_reference_t<decltype(st)>;
+        for (int i = 0; i < St::nbu; ++i) {
+          const double v = s.u[st.idxbu[i]];
+          if (fix_inputs && i == 0 && k % 2 == 0) {
+            st.lbu[i] = st.ubu[i] = v;
+            continue;
+          }
+          st.lbu[i] = v - 0.05 - uni(rng);
+          st.ubu[i] = uni(rng) < 0.2 ? legqp::kInf : v + 0.05 + uni(rng);
+        }
+        for (int i = 0; i < St::nbx; ++i) {
+          const double v = s.x[st.idxbx[i]];
+          st.lbx[i] = uni(rng) < 0.2 ? -legqp::kInf : v - 0.05 - uni(rng);
+          st.ubx[i] = v + 0.05 + uni(rng);
+        }
+        if (fix_inputs && k % 2 == 0 && St::ng > 0 && St::nbu > 0) {
+          // Row 0 sees only the fixed input: its value is fixed (0 <= 0 for a swing leg's friction row).
+          st.C.row(0).setZero();
+          st.D.row(0).setZero();
+          st.D(0, st.idxbu[0]) = 1.0;
+          if (k == 0) st.C.row(0).setZero();
+        }
+        const Vec<St::ng> g = st.C * s.x + st.D * s.u;
+        for (int i = 0; i < St::ng; ++i) {
+          st.lg[i] = uni(rng) < 0.3 ? -legqp::kInf : g[i] - 0.05 - uni(rng);
+          st.ug[i] = g[i] + 0.05 + uni(rng);
+        }
+        if (fix_inputs && k % 2 == 0 && St::ng > 0 && St::nbu > 0) st.ug[0] = g[0];
+      },
+      qp.stages, feas.stages);
+}
+
+template <class L>
+int count_active(const OcpQp<L>& qp, const OcpSolution<L>& sol) {
+  int active = 0;
+  legqp::for_each_stage(
+      [&](int, const auto& st, const auto& s) {
+        using St = std::remove_cv_t<std::remove_reference_t<decltype(st)>>;
+        for (int i = 0; i < St::nbu; ++i)
+          if (st.lbu[i] < st.ubu[i] && (s.lam_lbu[i] > 1e-6 || s.lam_ubu[i] > 1e-6)) ++active;
+        for (int i = 0; i < St::ng; ++i)
+          if (s.lam_lg[i] > 1e-6 || s.lam_ug[i] > 1e-6) ++active;
+        for (int i = 0; i < St::nbx; ++i)
+          if (s.lam_lbx[i] > 1e-6 || s.lam_ubx[i] > 1e-6) ++active;
+      },
+      qp.stages, sol.stages);
+  return active;
+}
+
+template <class L>
+void random_suite(bool fix_inputs, unsigned seed) {
+  std::mt19937 rng(seed);
+  int total_active = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    SCOPED_TRACE(trial);
+    auto qp = std::make_unique<OcpQp<L>>();
+    make_random(*qp, rng, fix_inputs);
+    ASSERT_EQ(legqp::validate(*qp), Status::kSolved);
+    for (IpmMode m : {IpmMode::kSpeed, IpmMode::kBalance, IpmMode::kRobust}) {
+      // Random QPs with many active constraints take 8-16 iterations: HPIPM's 15 of speed is too tight here.
+      IpmSettings s = IpmSettings::for_mode(m);
+      s.max_iter = std::max(s.max_iter, 30);
+      RiccatiIpm<OcpQp<L>> solver(s);
+      OcpSolution<L> sol;
+      const auto info = solver.solve(*qp, sol);
+      ASSERT_EQ(info.status, Status::kSolved) << legqp::to_string(m) << " it " << info.iterations;
+      const auto res = legqp::kkt_residual(*qp, sol);
+      EXPECT_LE(res.max(), 1e-6) << legqp::to_string(m) << " stat " << res.stat << " eq " << res.eq << " ineq "
+                                 << res.ineq << " comp " << res.comp;
+      if (m == IpmMode::kBalance) total_active += count_active(*qp, sol);
+    }
+  }
+  EXPECT_GT(total_active, 20);  // the suite really exercises active constraints
+}
+
+TEST(RiccatiIpmRandom, FeasibleWithX0) { random_suite<SmallLayout>(false, 11u); }
+TEST(RiccatiIpmRandom, FeasibleEliminatedX0) { random_suite<SmallLayoutNoX0>(false, 12u); }
+TEST(RiccatiIpmRandom, FixedInputsAndFixedRows) { random_suite<SmallLayout>(true, 13u); }
+TEST(RiccatiIpmRandom, FixedInputsEliminatedX0) { random_suite<SmallLayoutNoX0>(true, 14u); }
+
+// ---- equality-only problems against a dense KKT solve --------------------------------------------
+using EqLayout = legqp::UniformOcpLayout<5, 3, 3, 2, 0, 0>;
+
+TEST(RiccatiIpmEquality, MatchesDenseKktSolve) {
+  std::mt19937 rng(21u);
+  for (int trial = 0; trial < 5; ++trial) {
+    OcpQp<EqLayout> qp;
+    make_random(qp, rng, false);
+    // Variables z = [u_0, x_1, u_1, ..., x_N]; dense KKT [H E'; E 0] [z; -pi] = [-g; e].
+    constexpr int nx = 3, nu = 2, N = 5;
+    constexpr int nz = EqLayout::num_variables, ne = EqLayout::num_dynamics;
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nz, nz), E = Eigen::MatrixXd::Zero(ne, nz);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(nz), e = Eigen::VectorXd::Zero(ne);
+    auto u_off = [&](int k) { return k * (nu + nx); };
+    auto x_off = [&](int k) { return k * (nu + nx) - nx; };  // k >= 1
+    legqp::for_each_stage(
+        [&](int k, const auto& st) {
+          using St = std::remove_cv_t<std::remove_reference_t<decltype(st)>>;
+          if constexpr (St::nu > 0) {
+            H.block(u_off(k), u_off(k), nu, nu) = st.R;
+            g.segment(u_off(k), nu) = st.r + st.S * qp.x0 * (k == 0 ? 1.0 : 0.0);
+          }
+          if (k > 0) {
+            H.block(x_off(k), x_off(k), nx, nx) = st.Q;
+            g.segment(x_off(k), nx) = st.q;
+            if constexpr (St::nu > 0) {
+              H.block(u_off(k), x_off(k), nu, nx) = st.S;
+              H.block(x_off(k), u_off(k), nx, nu) = st.S.transpose();
+            }
+          }
+          if constexpr (St::nx_next > 0) {
+            // x_{k+1} - A x_k - B u_k = b_k (+ A x0 for k = 0)
+            E.block(k * nx, x_off(k + 1), nx, nx).setIdentity();
+            E.block(k * nx, u_off(k), nx, nu) = -st.B;
+            if (k > 0) E.block(k * nx, x_off(k), nx, nx) = -st.A;
+            e.segment(k * nx, nx) = st.b;
+            if (k == 0) e.segment(k * nx, nx) += st.A * qp.x0;
+          }
+        },
+        qp.stages);
+    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(nz + ne, nz + ne);
+    K.topLeftCorner(nz, nz) = H;
+    K.topRightCorner(nz, ne) = E.transpose();
+    K.bottomLeftCorner(ne, nz) = E;
+    Eigen::VectorXd rhs(nz + ne);
+    rhs << -g, e;
+    const Eigen::VectorXd z = K.partialPivLu().solve(rhs);
+    RiccatiIpm<OcpQp<EqLayout>> solver;
+    OcpSolution<EqLayout> sol;
+    const auto info = solver.solve(qp, sol);
+    ASSERT_EQ(info.status, Status::kSolved);
+    for (int k = 0; k < N; ++k) {
+      double err = 0.0;
+      legqp::for_each_stage(
+          [&](int kk, const auto& s) {
+            if (kk != k) return;
+            if constexpr (std::remove_cv_t<std::remove_reference_t<decltype(s)>>::nu > 0)
+              err = std::max(err, (s.u - z.segment(u_off(kk), nu)).cwiseAbs().maxCoeff());
+          },
+          sol.stages);
+      EXPECT_LT(err, 1e-9);
+    }
+    // pi_k of the dense solve: stationarity H z + g + E'nu = 0 with nu = -pi in HPIPM's sign.
+    EXPECT_LT((sol.stage<N>().x - z.segment(x_off(N), nx)).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT(legqp::kkt_residual(qp, sol).max(), 1e-9);
+    EXPECT_LE(info.iterations, 1);
+  }
+}
+
+// ---- bad data ------------------------------------------------------------------------------------
+template <class L>
+void expect_status(const OcpQp<L>& qp, Status expected) {
+  RiccatiIpm<OcpQp<L>> solver(IpmSettings::for_mode(IpmMode::kBalance));
+  OcpSolution<L> sol;
+  const auto info = solver.solve(qp, sol);
+  EXPECT_EQ(info.status, expected) << legqp::to_string(info.status);
+  EXPECT_TRUE(sol.all_finite());
+  EXPECT_TRUE(sol.template stage<0>().x.isApprox(qp.x0) || qp.x0.size() == 0);
+}
+
+TEST(RiccatiIpmBadInput, NanInfCrossedBoundsIndefiniteInfeasible) {
+  std::mt19937 rng(31u);
+  OcpQp<SmallLayout> base;
+  make_random(base, rng, false);
+  {
+    auto qp = base;
+    qp.stage<2>().A(1, 1) = std::nan("");
+    expect_status(qp, Status::kInvalidInput);
+  }
+  {
+    auto qp = base;
+    qp.stage<3>().Q(0, 0) = legqp::kInf;
+    expect_status(qp, Status::kInvalidInput);
+  }
+  {
+    auto qp = base;
+    qp.stage<1>().D(0, 0) = -legqp::kInf;
+    expect_status(qp, Status::kInvalidInput);
+  }
+  {
+    auto qp = base;
+    qp.stage<1>().lbu[0] = qp.stage<1>().ubu[0] + 1.0;
+    expect_status(qp, Status::kInvalidInput);
+  }
+  {
+    auto qp = base;
+    qp.stage<2>().R = -Mat<3>::Identity();
+    expect_status(qp, Status::kNotConvex);
+  }
+  {
+    // A fixed input that violates a general row that sees only it.
+    auto qp = base;
+    auto& st = qp.stage<2>();
+    st.lbu[0] = st.ubu[0] = 1.0;
+    st.C.row(0).setZero();
+    st.D.row(0).setZero();
+    st.D(0, st.idxbu[0]) = 1.0;
+    st.lg[0] = -legqp::kInf;
+    st.ug[0] = 0.5;
+    expect_status(qp, Status::kPrimalInfeasible);
+  }
+  {
+    // A state box that the dynamics cannot reach: the IPM must not report solved.
+    auto qp = base;
+    qp.stage<1>().A.setZero();
+    qp.stage<1>().B.setZero();
+    qp.stage<1>().b.setZero();
+    qp.stage<2>().lbx[0] = 1.0;
+    qp.stage<2>().ubx[0] = 2.0;
+    RiccatiIpm<OcpQp<SmallLayout>> solver(IpmSettings::for_mode(IpmMode::kRobust));
+    OcpSolution<SmallLayout> sol;
+    const auto info = solver.solve(qp, sol);
+    EXPECT_NE(info.status, Status::kSolved);
+    EXPECT_TRUE(info.status == Status::kPrimalInfeasible || info.status == Status::kMaxIterations ||
+                info.status == Status::kNumericalFailure)
+        << legqp::to_string(info.status);
+    EXPECT_TRUE(sol.all_finite());
+  }
+}
+
+// ---- allocation-free repeated solves -------------------------------------------------------------
+TEST(RiccatiIpmAllocation, NoHeapInRepeatedSolvesN20) {
+  using L = legqp::io::MpcFileLayout<20>;
+  auto qp = load_file<20>("data/ocp/qp_N20.json");
+  auto solver = std::make_unique<RiccatiIpm<OcpQp<L>>>(IpmSettings::for_mode(IpmMode::kBalance));
+  auto sol = std::make_unique<OcpSolution<L>>();
+  solver->solve(*qp, *sol);
+  legqp::test::AllocationWindow window;
+  for (int r = 0; r < 3; ++r) {
+    solver->solve(*qp, *sol);
+    solver->solve(*qp, *sol, WarmStart::kPrimalDual);
+  }
+  EXPECT_EQ(window.count(), 0u);
+}
+
+// ---- warm start along a shifted MPC sequence -----------------------------------------------------
+TEST(RiccatiIpmWarmStart, ShiftedSequenceNeedsFewerIterations) {
+  using L = legqp::io::MpcFileLayout<10>;
+  auto qp = load_file<10>("data/ocp/qp_N10.json");
+  auto solver = std::make_unique<RiccatiIpm<OcpQp<L>>>(IpmSettings::for_mode(IpmMode::kSpeed));
+  auto warm = std::make_unique<OcpSolution<L>>();
+  auto cold = std::make_unique<OcpSolution<L>>();
+  ASSERT_EQ(solver->solve(*qp, *warm).status, Status::kSolved);
+  std::mt19937 rng(41u);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  int it_warm = 0, it_cold = 0;
+  for (int step = 0; step < 10; ++step) {
+    auto& b0 = qp->template stage<0>().b;
+    for (int i = 0; i < b0.size(); ++i) b0[i] += 0.002 * (1.0 + std::abs(b0[i])) * noise(rng);
+    const auto iw = solver->solve(*qp, *warm, WarmStart::kPrimalDual);
+    const auto ic = solver->solve(*qp, *cold);
+    ASSERT_EQ(iw.status, Status::kSolved);
+    ASSERT_EQ(ic.status, Status::kSolved);
+    EXPECT_LE(legqp::kkt_residual(*qp, *warm).max(), 1e-6);
+    EXPECT_NEAR(iw.objective, ic.objective, 1e-6 * std::abs(ic.objective));
+    it_warm += iw.iterations;
+    it_cold += ic.iterations;
+  }
+  EXPECT_LT(it_warm, it_cold);
+}
+
+}  // namespace
