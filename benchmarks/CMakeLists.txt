@@ -4,7 +4,7 @@ find_package(benchmark REQUIRED)
 # The harness runs every entry of tools/solver_registry.hpp, so it needs the registry's solvers to exist.
 if(EXISTS ${PROJECT_SOURCE_DIR}/include/legqp/solvers/ocp/riccati_ipm.hpp)
   add_executable(legqp_bench_ocp bench_ocp.cpp)
-  target_link_libraries(legqp_bench_ocp PRIVATE legqp_tools_io benchmark::benchmark)
+  target_link_libraries(legqp_bench_ocp PRIVATE legqp_solver_registry benchmark::benchmark)
   target_compile_definitions(legqp_bench_ocp PRIVATE LEGQP_SHARED_DIR="${LEGQP_SHARED_DIR}")
   legqp_target_warnings(legqp_bench_ocp)
 endif()

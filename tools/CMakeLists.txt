@@ -6,9 +6,15 @@ add_library(legqp_tools_io INTERFACE)
 target_include_directories(legqp_tools_io INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(legqp_tools_io INTERFACE legqp::legqp nlohmann_json::nlohmann_json)
 
-# legqp-solve runs the solvers of tools/solver_registry.hpp; it is built once the first of them (the Riccati IPM) exists.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/legqp_solve.cpp AND EXISTS ${PROJECT_SOURCE_DIR}/include/legqp/solvers/ocp/riccati_ipm.hpp)
+# The solver registry (the tools' runtime table, tools/solver_registry.hpp) and legqp-solve on it; built once the
+# first OCP solver, the Riccati IPM, exists. Two TUs so the solver instantiations compile in parallel, once for
+# the CLI and the benchmark.
+if(EXISTS ${PROJECT_SOURCE_DIR}/include/legqp/solvers/ocp/riccati_ipm.hpp)
+  add_library(legqp_solver_registry STATIC registry_ocp.cpp registry_dense.cpp)
+  target_link_libraries(legqp_solver_registry PUBLIC legqp_tools_io)
+  legqp_target_warnings(legqp_solver_registry)
+
   add_executable(legqp-solve legqp_solve.cpp)
-  target_link_libraries(legqp-solve PRIVATE legqp_tools_io)
+  target_link_libraries(legqp-solve PRIVATE legqp_solver_registry)
   legqp_target_warnings(legqp-solve)
 endif()

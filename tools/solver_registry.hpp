@@ -6,8 +6,10 @@
 /// solver template instantiated for each compiled problem type (`CompiledHorizons`, dense files), wrapped in
 /// a `PreparedSolve` whose virtual calls happen outside the solver. The library itself never includes this.
 ///
-/// Adding a solver: include its header, specialise `OptionFields` for its Settings (if new), and add
-/// one `registry.push_back(ocp_solver_entry<Template>(...))` (or `dense_solver_entry`) line in `make_registry()`.
+/// The entries are instantiated in two translation units, `registry_ocp.cpp` and `registry_dense.cpp` (library
+/// `legqp_solver_registry`), so the heavy templates compile once, in parallel, for the CLI and the benchmark.
+/// Adding a solver: in the matching .cpp, include its header, specialise `OptionFields` for its Settings (if new),
+/// and add one `out.push_back(ocp_solver_entry<Template>(...))` (or `dense_solver_entry`) line.
 
 #include <algorithm>
 #include <array>
@@ -22,12 +24,6 @@
 #include "legqp/core/timer.hpp"
 #include "legqp/qp/dense_qp.hpp"
 #include "legqp/qp/kkt.hpp"
-#include "legqp/solvers/dense/dual_active_set.hpp"
-#include "legqp/solvers/dense/goldfarb_idnani.hpp"
-#include "legqp/solvers/dense/online_active_set.hpp"
-#include "legqp/solvers/dense/prox_alm.hpp"
-#include "legqp/solvers/ipm_settings.hpp"
-#include "legqp/solvers/ocp/riccati_ipm.hpp"
 #include "problem_instance.hpp"
 
 namespace legqp::tools {
@@ -90,33 +86,6 @@ struct SolverEntry {
 /// (the iteration limit), and optionally `polish` (a bool). Specialise it for each new Settings type.
 template <class Settings>
 struct OptionFields;
-
-template <>
-struct OptionFields<IpmSettings> {
-  static constexpr std::array tol{&IpmSettings::tol_stat, &IpmSettings::tol_eq, &IpmSettings::tol_ineq,
-                                  &IpmSettings::tol_comp};
-  static constexpr auto max_iter = &IpmSettings::max_iter;
-};
-template <>
-struct OptionFields<DualActiveSetSettings> {  // --tol: DAQP's primal tolerance
-  static constexpr std::array tol{&DualActiveSetSettings::primal_tol};
-  static constexpr auto max_iter = &DualActiveSetSettings::iter_limit;
-};
-template <>
-struct OptionFields<GoldfarbIdnaniSettings> {  // --tol: accepted row violation
-  static constexpr std::array tol{&GoldfarbIdnaniSettings::feas_tol};
-  static constexpr auto max_iter = &GoldfarbIdnaniSettings::max_iter;
-};
-template <>
-struct OptionFields<OnlineActiveSetSettings> {  // --tol: qpOASES boundTolerance; --max-iter: nWSR
-  static constexpr std::array tol{&OnlineActiveSetSettings::bound_tolerance};
-  static constexpr auto max_iter = &OnlineActiveSetSettings::max_iter;
-};
-template <>
-struct OptionFields<ProxAlmSettings> {  // --tol: ProxQP's eps_abs
-  static constexpr std::array tol{&ProxAlmSettings::eps_abs};
-  static constexpr auto max_iter = &ProxAlmSettings::max_iter;
-};
 
 /// Applies --tol, --max-iter and --polish to a solver's settings; false with a message when one does not apply.
 template <class Settings>
@@ -297,28 +266,16 @@ SolverEntry dense_solver_entry(std::string name, std::string description, Settin
   return e;
 }
 
+/// Appends the OCP solvers' entries (registry_ocp.cpp).
+void add_ocp_solvers(std::vector<SolverEntry>& out);
+/// Appends the dense solvers' entries (registry_dense.cpp).
+void add_dense_solvers(std::vector<SolverEntry>& out);
+
 /// Builds the table. Order is the order of --list and of the benchmark table.
 inline std::vector<SolverEntry> make_registry() {
   std::vector<SolverEntry> registry;
-  for (IpmMode m : {IpmMode::kSpeedAbs, IpmMode::kSpeed, IpmMode::kBalance, IpmMode::kRobust}) {
-    const std::string mode(to_string(m));
-    registry.push_back(ocp_solver_entry<RiccatiIpm>("ipm:" + mode,
-                                                    "Riccati interior point, HPIPM's " + mode + " mode defaults",
-                                                    IpmSettings::for_mode(m)));
-  }
-  registry.push_back(dense_solver_entry<DualActiveSet>("dual-active-set", "dual active set (DAQP-class), DAQP defaults",
-                                                       DualActiveSetSettings{}));
-  registry.push_back(dense_solver_entry<GoldfarbIdnani>("goldfarb-idnani",
-                                                        "Goldfarb-Idnani dual method (eiquadprog-class), eiquadprog defaults",
-                                                        GoldfarbIdnaniSettings{}));
-  registry.push_back(dense_solver_entry<OnlineActiveSet>("online-active-set",
-                                                         "parametric online active set (qpOASES-class), qpOASES defaults",
-                                                         OnlineActiveSetSettings::defaults()));
-  registry.push_back(dense_solver_entry<OnlineActiveSet>("online-active-set:mpc",
-                                                         "parametric online active set, qpOASES's MPC option set",
-                                                         OnlineActiveSetSettings::mpc()));
-  registry.push_back(dense_solver_entry<ProxAlm>("prox-alm", "proximal augmented Lagrangian (ProxQP-class), ProxQP defaults",
-                                                 ProxAlmSettings{}));
+  add_ocp_solvers(registry);
+  add_dense_solvers(registry);
   return registry;
 }
 

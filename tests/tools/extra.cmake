@@ -58,6 +58,12 @@ if(TARGET legqp-solve)
     set_tests_properties(tools.cli.N${n}.warm PROPERTIES LABELS tools
                          PASS_REGULAR_EXPRESSION "\"status\":\"solved\".*\"warm\":true")
   endforeach()
+  # ADMM (OSQP-class) stops at its loose default tolerance; with --polish it is asked for the polished point.
+  add_test(NAME tools.cli.N10.admm COMMAND ${cli} --ocp ${ocp_dir}/qp_N10.json --solver admm)
+  add_test(NAME tools.cli.N10.admm_polish COMMAND ${cli} --ocp ${ocp_dir}/qp_N10.json --solver admm --polish --tol 1e-6)
+  set_tests_properties(tools.cli.N10.admm tools.cli.N10.admm_polish PROPERTIES LABELS tools
+                       PASS_REGULAR_EXPRESSION "\"solver\":\"admm\",\"status\":\"[a-z_]+\",\"iterations\":[0-9]+")
+
   # Dense solvers on the condensed MPC files and a Maros-Meszaros problem.
   set(dense_dir ${LEGQP_SHARED_DIR}/data/dense)
   foreach(solver dual-active-set goldfarb-idnani online-active-set online-active-set:mpc prox-alm)
