@@ -10,6 +10,7 @@
 
 #include "io/dense_txt.hpp"
 #include "legqp/qp/dense_qp.hpp"
+#include "legqp/solvers/dense/prox_alm.hpp"
 #include "test_paths.hpp"
 
 namespace legqp::test {
@@ -23,6 +24,15 @@ inline io::DenseFile load_dense(const std::string& rel) {
   std::string err;
   EXPECT_TRUE(io::read_dense_file(shared_path(rel), f, err)) << err;
   return f;
+}
+
+/// ProxAlm at a tight tolerance, with the duality-gap test on (without it the gap can stay large, solver-notes §10.8).
+inline ProxAlmSettings tight_alm(double eps) {
+  ProxAlmSettings s;
+  s.eps_abs = eps;
+  s.check_duality_gap = true;
+  s.eps_duality_gap_abs = eps;
+  return s;
 }
 
 /// Relative objective error in the measure of FORMAT.md.

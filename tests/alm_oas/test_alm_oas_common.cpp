@@ -23,14 +23,6 @@ using Dyn = legqp::io::DynamicDenseQp;
 using DynSol = legqp::io::DynamicDenseSolution;
 using OasSettings = legqp::OnlineActiveSetSettings;
 
-legqp::ProxAlmSettings tight_alm() {
-  legqp::ProxAlmSettings s;
-  s.eps_abs = 1e-10;
-  s.check_duality_gap = true;
-  s.eps_duality_gap_abs = 1e-10;
-  return s;
-}
-
 // x1 + x2 >= 3 with x <= 1: no point.
 template <class Qp>
 Qp infeasible_rows() {
@@ -129,6 +121,7 @@ TEST(AlmOasStatus, InvalidInputAndLimits) {
   nc.lg.setConstant(-kInf);
   nc.ug.setConstant(kInf);
   EXPECT_EQ(oas.solve(nc, sol).status, Status::kNotConvex);
+  EXPECT_EQ(alm.solve(nc, sol).status, Status::kNotConvex);
   // Limits.
   legqp::ProxAlmSettings s1;
   s1.max_iter = 1;
@@ -163,7 +156,7 @@ void agree_on_random(int n, int neq, int nin, unsigned seed, int count) {
   std::mt19937 rng(seed);
   auto qp = std::make_unique<Qp>(n, neq, nin);
   Sol a(n, neq, nin), b(n, neq, nin);
-  legqp::ProxAlm<Qp> alm(n, neq, nin, tight_alm());
+  legqp::ProxAlm<Qp> alm(n, neq, nin, legqp::test::tight_alm(1e-10));
   legqp::OnlineActiveSet<Qp> oas(n, neq, nin);
   for (int t = 0; t < count; ++t) {
     SCOPED_TRACE(t);

@@ -1,7 +1,8 @@
 // OnlineActiveSet: reference problems, infeasibility, hot start, allocation-free solves.
 #include <gtest/gtest.h>
 
-#include "alloc_counter.hpp"
+#include <Eigen/Eigenvalues>
+
 #include "legqp/solvers/dense/online_active_set.hpp"
 #include "support.hpp"
 
@@ -46,6 +47,26 @@ TEST(OnlineActiveSet, MarosMeszarosMpcPreset) {
   for (const auto& name : legqp::test::maros_files()) {
     SCOPED_TRACE(name);
     solve_file("data/maros/" + name + ".txt", OasSettings::mpc());
+  }
+}
+
+// qpOASES's default set does not regularise: a file is solved, or ends kNotConvex when its H is singular.
+TEST(OnlineActiveSet, MarosMeszarosDefaultSolvesOrSaysNotConvex) {
+  for (const auto& name : legqp::test::maros_files()) {
+    SCOPED_TRACE(name);
+    auto f = legqp::test::load_dense("data/maros/" + name + ".txt");
+    const auto& qp = f.qp;
+    Oas solver(qp.nv(), qp.neq(), qp.nin(), OasSettings::defaults());
+    DynSol sol(qp.nv(), qp.neq(), qp.nin());
+    const auto info = solver.solve(qp, sol);
+    if (info.status == Status::kSolved) {
+      EXPECT_LE(legqp::test::objective_error(f, sol), 1e-6);
+      EXPECT_LE(legqp::kkt_residual(qp, sol).max(), 1e-6);
+    } else {
+      EXPECT_EQ(info.status, Status::kNotConvex);
+      const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(qp.H).eigenvalues();
+      EXPECT_LE(ev.minCoeff(), 1e-12 * std::max(1.0, ev.maxCoeff()));
+    }
   }
 }
 

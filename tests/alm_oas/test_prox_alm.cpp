@@ -1,7 +1,6 @@
 // ProxAlm: reference problems, infeasibility, warm start, allocation-free solves.
 #include <gtest/gtest.h>
 
-#include "alloc_counter.hpp"
 #include "legqp/solvers/dense/prox_alm.hpp"
 #include "support.hpp"
 
@@ -15,18 +14,10 @@ static_assert(legqp::QpSolver<Alm>);
 static_assert(legqp::QpSolver<legqp::ProxAlm<legqp::DenseQp<30, 6, 20>>>);
 static_assert(legqp::solver_traits<legqp::ProxAlm>::accepts_dense);
 
-legqp::ProxAlmSettings tight() {
-  legqp::ProxAlmSettings s;
-  s.eps_abs = 1e-9;
-  s.check_duality_gap = true;
-  s.eps_duality_gap_abs = 1e-9;
-  return s;
-}
-
 void solve_file(const std::string& rel) {
   auto f = legqp::test::load_dense(rel);
   const auto& qp = f.qp;
-  Alm solver(qp.nv(), qp.neq(), qp.nin(), tight());
+  Alm solver(qp.nv(), qp.neq(), qp.nin(), legqp::test::tight_alm(1e-9));
   DynSol sol(qp.nv(), qp.neq(), qp.nin());
   const auto info = solver.solve(qp, sol);
   ASSERT_EQ(info.status, Status::kSolved) << rel << " " << to_string(info.status) << " it " << info.iterations;

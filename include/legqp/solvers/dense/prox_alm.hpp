@@ -23,6 +23,7 @@
 /// Not carried over from ProxQP: Ruiz equilibration (the data are used as given), the GPDAL merit variant (the
 /// primal merit above is PDAL with the dual variables eliminated) and the closest-feasible mode.
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -40,6 +41,13 @@
 namespace legqp {
 
 /// \brief Settings of ProxAlm. Defaults are ProxQP's (proxsuite `settings.hpp`, solver-notes §4.3).
+/// \brief Newton-system factorisation of ProxAlm (ProxQP's dense_backend_choice).
+enum class ProxAlmBackend {
+  kAutomatic,   ///< primal Cholesky while neq + active rows <= nv, else primal-dual (ProxQP: Automatic)
+  kPrimalDual,  ///< quasi-definite LDL' of [[H + rho I, A', C_act'], [A, -mu_eq I, 0], [C_act, 0, -mu_in I]]
+  kPrimal,      ///< Cholesky of H + rho I + A'A/mu_eq + C_act'C_act/mu_in (falls back to primal-dual if it fails)
+};
+
 struct ProxAlmSettings {
   double eps_abs = 1e-5;              ///< absolute tolerance on primal and dual residuals (ProxQP eps_abs 1e-5)
   double eps_rel = 0.0;               ///< relative tolerance (ProxQP eps_rel 0)
@@ -65,6 +73,7 @@ struct ProxAlmSettings {
   double eps_duality_gap_abs = 1e-4;  ///< (ProxQP 1e-4)
   double eps_duality_gap_rel = 0.0;   ///< (ProxQP 0)
   double time_budget_s = 0.0;         ///< wall-time budget of one solve, 0 = none (ProxQP has none, proxsuite#226)
+  ProxAlmBackend backend = ProxAlmBackend::kAutomatic;  ///< (ProxQP dense_backend_choice Automatic)
 };
 
 namespace detail {
@@ -88,6 +97,7 @@ class ProxAlm {
 
   static constexpr int NV = Qp::kNv, NEQ = Qp::kNeq, NIN = Qp::kNin;
   static constexpr int NK = (NV == Dynamic || NEQ == Dynamic || NIN == Dynamic) ? Dynamic : NV + NEQ + NIN;
+  static constexpr int NB = (NV == Dynamic || NIN == Dynamic) ? Dynamic : 2 * (NV + NIN);  // line-search breakpoints
 
   explicit ProxAlm(int nv = NV, int neq = NEQ, int nin = NIN, const Settings& settings = {})
       : settings_(settings), n_(size_or(NV, nv)), neq_(size_or(NEQ, neq)), nin_(size_or(NIN, nin)) {
@@ -96,6 +106,9 @@ class ProxAlm {
     for (auto* v : {&y_, &ye_, &ax_, &adx_}) allocate(*v, neq_);
     for (auto* v : {&z_, &ze_, &cx_, &cdx_}) allocate(*v, nin_);
     allocate(L_, nk, nk);
+    allocate(M_, n_, n_);
+    allocate(AtA_, n_, n_);
+    llt_ = Eigen::LLT<BigMat<NV, NV>>(n_);
     allocate(D_, nk);
     allocate(work_, nk);
     allocate(rhs_, nk);
@@ -104,6 +117,10 @@ class ProxAlm {
     allocate(fact_act_, nin_);
     allocate(fact_actb_, n_);
     allocate(rowmap_, nin_);
+    allocate(bp_a_, 2 * (n_ + nin_));
+    allocate(bp_c0_, 2 * (n_ + nin_));
+    allocate(bp_c1_, 2 * (n_ + nin_));
+    allocate(bp_i_, 2 * (n_ + nin_));
   }
 
   Settings& settings() noexcept { return settings_; }
@@ -127,12 +144,15 @@ class ProxAlm {
     const Settings& s = settings_;
     const double eps_in_min = std::min(s.eps_abs, s.eps_in_min);
     rho_ = s.rho;
+    hnorm_ = qp.H.cwiseAbs().maxCoeff();
     if (ws != WarmStart::kPrimalDual || !have_mu_) {
       mu_eq_ = s.mu_eq;
       mu_in_ = s.mu_in;
     }
     have_mu_ = true;
     factored_ = false;
+    ata_ready_ = false;
+    force_primal_dual_ = false;
     start_point(qp, sol, ws, info);
 
     double eta_ext0 = std::pow(s.mu_update_factor, s.alpha_bcl);
@@ -343,6 +363,15 @@ class ProxAlm {
     nact_ = 0;
     for (int i = 0; i < nin_; ++i)
       if (act_[i] != 0) rowmap_[nact_++] = i;
+    fact_act_ = act_;
+    fact_actb_ = actb_;
+    factored_ = true;
+    if (info) ++info->factorizations;
+    const auto backend = settings_.backend;
+    primal_ = !force_primal_dual_ && (backend == ProxAlmBackend::kPrimal ||
+                                      (backend == ProxAlmBackend::kAutomatic && neq_ + nact_ <= n_));
+    if (primal_ && factorize_primal(qp)) return;
+    primal_ = false;
     const int d = n_ + neq_ + nact_;
     L_.topLeftCorner(n_, n_) = qp.H;
     for (int i = 0; i < n_; ++i) L_(i, i) += rho_ + (actb_[i] != 0 ? 1.0 / mu_in_ : 0.0);
@@ -352,10 +381,31 @@ class ProxAlm {
     for (int j = 0; j < neq_; ++j) L_(n_ + j, n_ + j) = -mu_eq_;
     for (int j = 0; j < nact_; ++j) L_(n_ + neq_ + j, n_ + neq_ + j) = -mu_in_;
     detail::ldlt_quasidefinite(L_, D_, work_, d, n_, min_pivot());
-    fact_act_ = act_;
-    fact_actb_ = actb_;
-    factored_ = true;
-    if (info) ++info->factorizations;
+  }
+
+  // Cholesky of the primal Newton matrix M = H + rho I + D_b/mu_in + A'A/mu_eq + C_act'C_act/mu_in; false if it is
+  // not numerically positive definite (the caller then uses the primal-dual form).
+  bool factorize_primal(const Problem& qp) noexcept {
+    if (neq_ > 0 && !ata_ready_) {
+      // A'A by rank-1 updates of contiguous copies (no blocked product, hence no workspace allocation).
+      AtA_.setZero();
+      for (int i = 0; i < neq_; ++i) {
+        tmp_n_ = qp.A.row(i).transpose();
+        AtA_.template selfadjointView<Eigen::Lower>().rankUpdate(tmp_n_, 1.0);
+      }
+      ata_ready_ = true;
+    }
+    if (neq_ > 0)
+      M_.template triangularView<Eigen::Lower>() = qp.H + AtA_ / mu_eq_;
+    else
+      M_.template triangularView<Eigen::Lower>() = qp.H;
+    for (int i = 0; i < n_; ++i) M_(i, i) += rho_ + (actb_[i] != 0 ? 1.0 / mu_in_ : 0.0);
+    for (int j = 0; j < nact_; ++j) {
+      tmp_n_ = qp.C.row(rowmap_[j]).transpose();
+      M_.template selfadjointView<Eigen::Lower>().rankUpdate(tmp_n_, 1.0 / mu_in_);
+    }
+    llt_.compute(M_);
+    return llt_.info() == Eigen::Success;
   }
 
   // Applies the primal Newton matrix M = H + rho I + D_b/mu_in + A'A/mu_eq + C_act'C_act/mu_in to v (into out).
@@ -375,86 +425,95 @@ class ProxAlm {
   }
 
   // dx = -M^{-1} grad through the primal-dual factorisation, with iterative refinement on the primal system.
-  void newton_direction(const Problem& qp) noexcept {
+  // Solves M v = b in place with the current factorisation (primal Cholesky or primal-dual LDL').
+  template <class V>
+  void newton_solve(V& v) noexcept {
+    if (primal_) {
+      llt_.solveInPlace(v);
+      return;
+    }
     const int d = n_ + neq_ + nact_;
     rhs_.head(d).setZero();
-    rhs_.head(n_) = -grad_;
+    rhs_.head(n_) = v;
     detail::ldlt_solve_in_place(L_, D_, rhs_, d);
-    dx_ = rhs_.head(n_);
+    v = rhs_.head(n_);
+  }
+
+  // dx = -M^{-1} grad with iterative refinement; if the primal Cholesky cannot reach eps_refact (stiff penalties
+  // make M ill-conditioned), refactorise in the primal-dual form and solve again.
+  void newton_direction(const Problem& qp) noexcept {
     const double gnorm = grad_.template lpNorm<Eigen::Infinity>();
-    for (int k = 0; k < settings_.nb_iterative_refinement; ++k) {
-      apply_newton(qp, dx_, hdx_);
-      tmp_n_ = -grad_ - hdx_;
-      if (!(tmp_n_.template lpNorm<Eigen::Infinity>() > settings_.eps_refact * 1e-3 * gnorm)) break;
-      rhs_.head(d).setZero();
-      rhs_.head(n_) = tmp_n_;
-      detail::ldlt_solve_in_place(L_, D_, rhs_, d);
-      dx_ += rhs_.head(n_);
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      dx_ = -grad_;
+      newton_solve(dx_);
+      double res = kInf;
+      for (int k = 0; k <= settings_.nb_iterative_refinement; ++k) {
+        apply_newton(qp, dx_, hdx_);
+        tmp_n_ = -grad_ - hdx_;
+        res = tmp_n_.template lpNorm<Eigen::Infinity>();
+        if (!(res > settings_.eps_refact * 1e-3 * gnorm) || k == settings_.nb_iterative_refinement) break;
+        newton_solve(tmp_n_);
+        dx_ += tmp_n_;
+      }
+      if (!primal_ || (res <= settings_.eps_refact * gnorm && legqp::all_finite(dx_))) return;
+      force_primal_dual_ = true;
+      factorize(qp, info_);
     }
   }
 
-  // Exact minimiser of phi(x + a dx) over a >= 0: phi' is piecewise linear and nondecreasing in a.
+  // Exact minimiser of phi(x + a dx) over a >= 0. phi' is piecewise linear and nondecreasing in a: collect the
+  // breakpoints where a constraint side switches, sort them, and walk the pieces until phi' changes sign.
   double line_search(const Problem& qp) noexcept {
     hdx_.noalias() = qp.H * dx_;
-    // phi'(a) = q0 + a q1 + sum of active piecewise terms.
-    const double q0 = dx_.dot(hx_ + qp.g + rho_ * (x_ - xe_)), q1 = dx_.dot(hdx_) + rho_ * dx_.squaredNorm();
-    double e0 = 0.0, e1 = 0.0;
+    const double dhd = dx_.dot(hdx_), dd = dx_.squaredNorm();
+    // Negative curvature of H along dx proves H is not positive semidefinite.
+    if (dhd < -1e-12 * (1.0 + hnorm_) * dd) return -1.0;
+    double c0 = dx_.dot(hx_ + qp.g + rho_ * (x_ - xe_)), c1 = dhd + rho_ * dd;
     if (neq_ > 0) {
       adx_.noalias() = qp.A * dx_;
       for (int i = 0; i < neq_; ++i) {
         const double r = ax_[i] - qp.b[i] + mu_eq_ * ye_[i];
-        e0 += adx_[i] * r / mu_eq_;
-        e1 += adx_[i] * adx_[i] / mu_eq_;
+        c0 += adx_[i] * r / mu_eq_;
+        c1 += adx_[i] * adx_[i] / mu_eq_;
       }
     }
     if (nin_ > 0) cdx_.noalias() = qp.C * dx_;
-    const double base0 = q0 + e0, base1 = q1 + e1;
-    double a = 0.0;
-    const int max_pieces = 2 * (nin_ + n_) + 2;
-    for (int piece = 0; piece < max_pieces; ++piece) {
-      double next = kInf;
-      auto scan_next = [&](double v, double s, double l, double u, double ze) {
-        if (s == 0.0) return;
-        if (finite_upper(u)) {
-          const double b = -(v - u + mu_in_ * ze) / s;
-          if (b > a && b < next) next = b;
-        }
-        if (finite_lower(l)) {
-          const double b = -(v - l + mu_in_ * ze) / s;
-          if (b > a && b < next) next = b;
-        }
-      };
-      for (int i = 0; i < nin_; ++i) scan_next(cx_[i], cdx_[i], qp.lg[i], qp.ug[i], ze_[i]);
-      for (int i = 0; i < n_; ++i) scan_next(x_[i], dx_[i], qp.lb[i], qp.ub[i], zbe_[i]);
-      const double mid = std::isfinite(next) ? 0.5 * (a + next) : a + 1.0;
-      double c0 = base0, c1 = base1;
-      auto add_terms = [&](double v, double s, double l, double u, double ze) {
-        if (s == 0.0) return;
-        if (finite_upper(u)) {
-          const double r = v - u + mu_in_ * ze;
-          if (r + mid * s > 0.0) {
-            c0 += s * r / mu_in_;
-            c1 += s * s / mu_in_;
-          }
-        }
-        if (finite_lower(l)) {
-          const double r = v - l + mu_in_ * ze;
-          if (r + mid * s < 0.0) {
-            c0 += s * r / mu_in_;
-            c1 += s * s / mu_in_;
-          }
-        }
-      };
-      for (int i = 0; i < nin_; ++i) add_terms(cx_[i], cdx_[i], qp.lg[i], qp.ug[i], ze_[i]);
-      for (int i = 0; i < n_; ++i) add_terms(x_[i], dx_[i], qp.lb[i], qp.ub[i], zbe_[i]);
-      if (c1 > 0.0) {
-        const double root = -c0 / c1;
-        if (root <= next) return std::max(root, a);
+    int nb = 0;
+    // One side with shifted value r + a s; `upper`: active when positive, else when negative.
+    auto side = [&](double r, double s, bool upper) {
+      if (s == 0.0) return;  // the side does not move along dx
+      const double t0 = s * r / mu_in_, t1 = s * s / mu_in_;
+      const bool active0 = upper ? (r > 0.0 || (r == 0.0 && s > 0.0)) : (r < 0.0 || (r == 0.0 && s < 0.0));
+      if (active0) {
+        c0 += t0;
+        c1 += t1;
       }
-      if (!std::isfinite(next)) return a;
-      a = next;
+      const double b = -r / s;
+      if (b > 0.0 && std::isfinite(b)) {
+        const double sign = active0 ? -1.0 : 1.0;  // leaves or enters at b
+        bp_a_[nb] = b;
+        bp_c0_[nb] = sign * t0;
+        bp_c1_[nb] = sign * t1;
+        bp_i_[nb] = nb;
+        ++nb;
+      }
+    };
+    auto entry = [&](double v, double s, double l, double u, double ze) {
+      if (finite_upper(u)) side(v - u + mu_in_ * ze, s, true);
+      if (finite_lower(l)) side(v - l + mu_in_ * ze, s, false);
+    };
+    for (int i = 0; i < nin_; ++i) entry(cx_[i], cdx_[i], qp.lg[i], qp.ug[i], ze_[i]);
+    for (int i = 0; i < n_; ++i) entry(x_[i], dx_[i], qp.lb[i], qp.ub[i], zbe_[i]);
+    int* first = bp_i_.data();
+    std::sort(first, first + nb, [this](int a, int b) { return bp_a_[a] < bp_a_[b]; });
+    for (int k = 0; k < nb; ++k) {
+      const int j = bp_i_[k];
+      if (c1 > 0.0 && -c0 / c1 <= bp_a_[j]) return std::max(-c0 / c1, 0.0);
+      c0 += bp_c0_[j];
+      c1 += bp_c1_[j];
     }
-    return a;
+    if (c1 > 0.0) return std::max(-c0 / c1, 0.0);
+    return nb > 0 ? bp_a_[bp_i_[nb - 1]] : 0.0;
   }
 
   Status inner_solve(const Problem& qp, double eta_in, const Stopwatch& clock) noexcept {
@@ -467,6 +526,7 @@ class ProxAlm {
       newton_direction(qp);
       if (!legqp::all_finite(dx_)) return Status::kNumericalFailure;
       const double alpha = line_search(qp);
+      if (alpha < 0.0) return Status::kNotConvex;
       ++inner_total_;
       x_ += alpha * dx_;
       // Stagnation (ProxQP: |alpha dx| < 1e-11): the inner problem is solved as well as it can be.
@@ -559,7 +619,7 @@ class ProxAlm {
   int n_, neq_, nin_;
   int nact_ = 0;
   int inner_total_ = 0;
-  double rho_ = 0.0, mu_eq_ = 0.0, mu_in_ = 0.0;
+  double rho_ = 0.0, mu_eq_ = 0.0, mu_in_ = 0.0, hnorm_ = 0.0;
   bool have_mu_ = false, factored_ = false;
   SolveInfo* info_ = nullptr;
 
@@ -567,9 +627,14 @@ class ProxAlm {
   BigVec<NEQ> y_, ye_, ax_, adx_;
   BigVec<NIN> z_, ze_, cx_, cdx_;
   BigMat<NK, NK> L_;
+  BigMat<NV, NV> M_, AtA_;
+  Eigen::LLT<BigMat<NV, NV>> llt_;
+  bool primal_ = false, force_primal_dual_ = false, ata_ready_ = false;
   BigVec<NK> D_, work_, rhs_;
   detail::AlmIntVec<NIN> act_, fact_act_, rowmap_;
   detail::AlmIntVec<NV> actb_, fact_actb_;
+  BigVec<NB> bp_a_, bp_c0_, bp_c1_;
+  detail::AlmIntVec<NB> bp_i_;
 };
 
 /// ProxAlm takes dense QPs only.
