@@ -68,7 +68,7 @@ TEST(SrbdModel, DefaultsAreTheDocumentedGo2Values) {
   constexpr legqp::SrbdParams p{};
   static_assert(p.mass == 15.019 && p.mu == 0.6 && p.f_min == 0.0 && p.f_max == 400.0 && p.dt == 0.05 &&
                 p.gravity == 9.8067);
-  static_assert(p.com_offset[0] == 0.0211 && p.com_offset[2] == -0.0054);
+  static_assert(p.com_offset[0] == -0.00181 && p.com_offset[1] == 0.0 && p.com_offset[2] == -0.01884);
   constexpr auto move = legqp::MpcWeights::move();
   static_assert(move.w[1] == 200 && move.w[5] == 100 && move.alpha == 1e-5 && move.w_gravity == 0.0);
   static_assert(legqp::MpcWeights::for_mode(legqp::MpcMode::kStand).w[11] == 1);
@@ -171,6 +171,8 @@ TEST_F(SrbdMpc, BColumnsOfStanceAndSwingFeet) {
 
 TEST_F(SrbdMpc, LeverArmStartsAtTheRotatedCom) {
   // A vertical force under the reference CoM (offset included) makes no torque; under the base origin it does.
+  params.com_offset = {0.0211, 0.0, -0.0054};  // an offset with an x part, so the rotation shows
+  builder = Builder(params, legqp::MpcWeights::move());
   in.xref[1][2] = std::numbers::pi / 2;
   in.contact[1] = {true, false, false, false};
   const Vec<3> base = in.xref[1].segment<3>(3);

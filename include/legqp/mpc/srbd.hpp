@@ -42,9 +42,10 @@ struct SrbdParams {
   std::array<double, 9> inertia_body = {0.202755,   0.00012166, -0.0143742,  //
                                         0.00012166, 0.490926,   -3.12e-5,    //
                                         -0.0143742, -3.12e-5,   0.52697};
-  /// CoM position relative to the base origin in base axes, m. The authors set it to 0 (a TODO in their
+  /// Whole-robot CoM relative to the base origin in base axes, m, at the home stand pose of the 15.019 kg model
+  /// (params.md §2, the same model as `mass` and `inertia_body`). The authors set it to 0 (a TODO in their
   /// code); legqp uses it in the lever arms (fix 2 in docs/mpc.md).
-  std::array<double, 3> com_offset = {0.0211, 0.0, -0.0054};
+  std::array<double, 3> com_offset = {-0.00181, 0.0, -0.01884};
   double mu = 0.6;         ///< friction coefficient of the pyramid (authors' Go2 simulation value)
   double f_min = 0.0;      ///< N; lower bound on f_z of a stance foot (0 in simulation, 5 on the real robot)
   double f_max = 400.0;    ///< N; f_x, f_y in [-f_max, f_max] and f_z <= f_max for a stance foot
