@@ -63,6 +63,9 @@ struct Variant {
 };
 constexpr Variant kVariants[] = {{"ipm:speed_abs", "it30", 30}};
 
+/// The project's accuracy target for a time to count (../shared/data/ocp/README.md).
+constexpr double kKktTarget = 1e-6;
+
 struct Config {
   std::string scenario = "reference";
   std::string shared = LEGQP_SHARED_DIR;
@@ -230,17 +233,21 @@ std::string reference_of(const Row& r) {
 void print_table(const std::vector<std::unique_ptr<Row>>& rows, const std::string& machine) {
   std::printf("\nlegqp on the reference MPC problems, %s (%u hardware threads); microseconds per solve\n",
               machine.c_str(), std::thread::hardware_concurrency());
-  std::printf("%-16s %-14s %3s %5s %-5s %9s %9s %5s %8s %-15s | %s\n", "solver", "mode", "N", "Np", "start", "median",
+  std::printf("%-18s %-14s %3s %5s %-5s %9s %9s %5s %9s %-17s | %s\n", "solver", "mode", "N", "Np", "start", "median",
               "p90", "iters", "KKT", "status", "reference, measured ELSEWHERE (not legqp)");
   for (const auto& r : rows) {
     if (!r->ran) continue;
-    std::printf("%-16s %-14s %3d %5s %-5s %9s %9s %5d %8s %-15s | %s\n", family_of(r->solver).c_str(), r->mode.c_str(),
+    // A star marks a residual above the project's 1e-6 target: such a time is not a result.
+    const double kkt = r->result.kkt.max();
+    const std::string kkt_text = sci(kkt) + (kkt <= kKktTarget ? " " : "*");
+    std::printf("%-18s %-14s %3d %5s %-5s %9s %9s %5d %9s %-17s | %s\n", family_of(r->solver).c_str(), r->mode.c_str(),
                 r->N, np_of(*r).c_str(), start_of(*r).c_str(), fmt(r->stats.median).c_str(), fmt(r->stats.p90).c_str(),
-                r->result.iterations, sci(r->result.kkt.max()).c_str(),
+                r->result.iterations, kkt_text.c_str(),
                 std::string(legqp::to_string(r->result.status)).c_str(), reference_of(*r).c_str());
   }
-  std::printf("KKT: largest of legqp::kkt_residual's four inf-norms on the original problem solved. Reference column:\n"
-              "../shared/data/ocp/README.md (another machine, another day): compare only within one run.\n");
+  std::printf("KKT: largest of legqp::kkt_residual's four inf-norms on the original problem solved (* = above the\n"
+              "1e-6 target). Reference column: ../shared/data/ocp/README.md, measured on another machine on another day;\n"
+              "a comparison needs both solvers measured in one run.\n");
 }
 
 void write_results(const std::vector<std::unique_ptr<Row>>& rows, const Config& cfg, const std::string& machine) {

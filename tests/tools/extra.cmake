@@ -1,6 +1,10 @@
 # Build-level tests of the tools area: header self-containment, install + find_package, the legqp-solve CLI.
 # Included from legqp_add_test_folder(tools ...) in tests/CMakeLists.txt (function scope).
 
+# The GoogleTest binary of this folder (legqp_test_tools) finds its malformed-input files here.
+add_library(legqp_test_tools_deps INTERFACE)
+target_compile_definitions(legqp_test_tools_deps INTERFACE LEGQP_TOOLS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/tools/data")
+
 # --- Every public header compiles on its own -------------------------------------------------------
 # One generated TU per header, holding only `#include <legqp/...>`; an OBJECT library so nothing links.
 # sim/ needs MuJoCo and has its own target, so it is left out like in the installed header set.
