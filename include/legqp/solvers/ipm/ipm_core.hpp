@@ -45,10 +45,10 @@ CholResult cholesky_lower(Eigen::MatrixBase<Derived>& M, Eigen::Index n, double 
   return CholResult::kOk;
 }
 
-/// X <- L^{-1} X for the lower factor L of `cholesky_lower` (plain loops: the sizes are small and fixed).
+/// X <- L^{-1} X for the leading n x n lower factor L of `cholesky_lower` (plain loops: small fixed sizes).
 template <class ML, class MX>
-inline void solve_lower(const ML& L, MX& X) noexcept {
-  const Eigen::Index n = L.rows();
+inline void solve_lower(const ML& L, MX& X, Eigen::Index n = -1) noexcept {
+  if (n < 0) n = L.rows();
   for (Eigen::Index c = 0; c < X.cols(); ++c)
     for (Eigen::Index i = 0; i < n; ++i) {
       double s = X(i, c);
@@ -57,13 +57,56 @@ inline void solve_lower(const ML& L, MX& X) noexcept {
     }
 }
 
-/// x <- L^{-T} x for the lower factor L.
+/// x <- L^{-T} x for the leading n x n lower factor L.
 template <class ML, class V>
-inline void solve_lower_transpose(const ML& L, V& x) noexcept {
-  const Eigen::Index n = L.rows();
+inline void solve_lower_transpose(const ML& L, V& x, Eigen::Index n = -1) noexcept {
+  if (n < 0) n = L.rows();
   for (Eigen::Index i = n - 1; i >= 0; --i) {
     double s = x[i];
     for (Eigen::Index k = i + 1; k < n; ++k) s -= L(k, i) * x[k];
+    x[i] = s / L(i, i);
+  }
+}
+
+/// \brief Right-looking lower Cholesky of the leading n x n block, column by column (vectorised axpys, no
+/// temporaries: suitable for large heap matrices). Same pivot classification as `cholesky_lower`.
+template <class Derived>
+CholResult cholesky_lower_cols(Eigen::MatrixBase<Derived>& M, Eigen::Index n, double neg_tol = 1e-9,
+                               double tiny = 1e-14) noexcept {
+  double scale = 1.0;
+  for (Eigen::Index j = 0; j < n; ++j) scale = std::max(scale, std::abs(M(j, j)));
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double d = M(j, j);
+    if (!(d > tiny * scale)) return d < -neg_tol * scale || std::isnan(d) ? CholResult::kIndefinite : CholResult::kSingular;
+    const double l = std::sqrt(d);
+    M(j, j) = l;
+    const Eigen::Index m = n - j - 1;
+    if (m == 0) break;
+    M.col(j).segment(j + 1, m) *= 1.0 / l;
+    for (Eigen::Index k = j + 1; k < n; ++k) {
+      const double f = M(k, j);
+      if (f != 0.0) M.col(k).segment(k, n - k) -= f * M.col(j).segment(k, n - k);
+    }
+  }
+  return CholResult::kOk;
+}
+
+/// x <- L^{-1} x, column-oriented (for large factors).
+template <class ML, class V>
+inline void solve_lower_cols(const ML& L, Eigen::Index n, V&& x) noexcept {
+  for (Eigen::Index k = 0; k < n; ++k) {
+    x[k] /= L(k, k);
+    const double f = x[k];
+    if (f != 0.0 && k + 1 < n) x.segment(k + 1, n - k - 1) -= f * L.col(k).segment(k + 1, n - k - 1);
+  }
+}
+
+/// x <- L^{-T} x, using dot products down the columns of L (for large factors).
+template <class ML, class V>
+inline void solve_lower_transpose_cols(const ML& L, Eigen::Index n, V&& x) noexcept {
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    double s = x[i];
+    if (i + 1 < n) s -= L.col(i).segment(i + 1, n - i - 1).dot(x.segment(i + 1, n - i - 1));
     x[i] = s / L(i, i);
   }
 }

@@ -1,0 +1,615 @@
+#pragma once
+/// \file dense_ipm.hpp
+/// \brief Primal-dual interior-point solver for dense QPs (HPIPM's dense IPM class, same modes).
+///
+/// Same method as RiccatiIpm (Mehrotra predictor-corrector, conditional corrector, HPIPM's step rule and
+/// modes) on `DenseQp<NV, NEQ, NIN>`: the Newton system is reduced to the normal matrix
+/// M = H + reg + Gamma_b + C' Gamma_g C (Cholesky), equalities by the Schur complement A M^{-1} A'.
+/// Variables fixed by lb == ub are eliminated exactly, rows that only see fixed variables are checked
+/// and dropped, infinite sides are no constraints; the multipliers of eliminated bounds are recovered
+/// from stationarity. A Hessian that is singular but positive semidefinite is handled by a primal
+/// regularisation of the Newton matrix only (the residuals stay exact); an indefinite one gives kNotConvex.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+
+#include "legqp/core/numeric.hpp"
+#include "legqp/core/solver.hpp"
+#include "legqp/core/status.hpp"
+#include "legqp/core/storage.hpp"
+#include "legqp/core/timer.hpp"
+#include "legqp/qp/dense_qp.hpp"
+#include "legqp/solvers/ipm/ipm_core.hpp"
+#include "legqp/solvers/ipm_settings.hpp"
+
+namespace legqp {
+
+/// \brief Interior-point solver for `DenseQp<NV, NEQ, NIN>` (sizes fixed or Dynamic).
+///
+/// \par Allocation
+/// all in the constructor (blocks too large for the object are heap blocks allocated there); none in solve().
+/// \par Warm start
+/// `kPrimal` keeps x; `kPrimalDual` keeps x, y and the bound multipliers (slacks rebuilt from x).
+template <class Qp>
+class DenseIpm {
+ public:
+  using Problem = Qp;
+  static constexpr int NV = Qp::kNv, NEQ = Qp::kNeq, NIN = Qp::kNin;
+  using Solution = DenseSolution<NV, NEQ, NIN>;
+  using Settings = IpmSettings;
+
+  explicit DenseIpm(int nv = NV, int neq = NEQ, int nin = NIN,
+                    const IpmSettings& s = IpmSettings::for_mode(IpmMode::kSpeed))
+      : settings_(s), nv_(size_or(NV, nv)), neq_(size_or(NEQ, neq)), nin_(size_or(NIN, nin)) {
+    nh_ = nv_ + nin_;
+    allocate(x_, nv_);
+    allocate(dx_, nv_);
+    allocate(rg_, nv_);
+    allocate(gt_, nv_);
+    allocate(tmp_, nv_);
+    allocate(gtil_, nv_);
+    allocate(sx_, nv_);
+    allocate(sy_, neq_);
+    allocate(rho_e_, neq_);
+    allocate(fixed_, nv_);
+    allocate(xfix_, nv_);
+    allocate(y_, neq_);
+    allocate(dy_, neq_);
+    allocate(re_, neq_);
+    allocate(etmp_, neq_);
+    allocate(M_, nv_, nv_);
+    allocate(Z_, nv_, neq_);
+    allocate(Sc_, neq_, neq_);
+    allocate(v_, nh_);
+    allocate(gam_h_, nh_);
+    allocate(yh_, nh_);
+    allocate(lo_, nh_);
+    allocate(up_, nh_);
+    for (auto* p : {&t_, &lam_, &mask_, &rd_, &rm_, &dt_, &dlam_, &corr_}) allocate(*p, 2 * nh_);
+  }
+
+  IpmSettings& settings() noexcept { return settings_; }
+  const IpmSettings& settings() const noexcept { return settings_; }
+
+  /// Solves `qp`; the result (and, for a warm start, the starting point) is in `sol`.
+  SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
+    Stopwatch clock;
+    SolveInfo info;
+    if (qp.nv() != nv_ || qp.neq() != neq_ || qp.nin() != nin_ || sol.x.size() != nv_ || sol.y.size() != neq_ ||
+        sol.lam_lg.size() != nin_) {
+      info.status = Status::kInvalidInput;
+      info.solve_time_s = clock.elapsed();
+      return info;
+    }
+    info.status = validate(qp);
+    if (info.status != Status::kSolved) return finish_invalid(sol, info, clock);
+    if (!analyse(qp)) {
+      info.status = Status::kPrimalInfeasible;
+      return finish_invalid(sol, info, clock);
+    }
+    // Convexity probe on H (fixed variables decoupled); its factor also gives the equality-QP minimiser.
+    reg_ = settings_.reg_prim;
+    set_point_zero();
+    compute_residuals(qp, false);
+    detail::CholResult probe = factorize(qp, false);
+    ++info.factorizations;
+    if (probe == detail::CholResult::kSingular) {
+      // Singular: positive semidefinite if a small shift makes it definite.
+      const double scale = 1.0 + (nv_ > 0 ? qp.H.diagonal().cwiseAbs().maxCoeff() : 0.0);
+      reg_ = 1e-8 * scale;
+      const detail::CholResult again = factorize(qp, false);
+      ++info.factorizations;
+      if (again == detail::CholResult::kIndefinite) probe = again;
+      psd_reg_ = 1e-10 * scale;
+    } else {
+      psd_reg_ = 0.0;
+    }
+    if (probe == detail::CholResult::kIndefinite) {
+      info.status = Status::kNotConvex;
+      return finish_invalid(sol, info, clock);
+    }
+    if (ws == WarmStart::kNone) {
+      if (probe == detail::CholResult::kOk && schur_ok_) {
+        solve_newton(false);
+        x_ += dx_;
+        y_ += dy_;
+      }
+      init_slacks(false);
+    } else {
+      load_warm(sol, ws == WarmStart::kPrimalDual);
+    }
+    reg_ = std::max(settings_.reg_prim, psd_reg_);
+
+    double mu = compute_residuals(qp, true);
+    int it = 0;
+    Status st = Status::kMaxIterations;
+    double alpha_p = 1.0, alpha_d = 1.0;
+    while (true) {
+      if (!iterate_finite()) {
+        st = Status::kNumericalFailure;
+        break;
+      }
+      if (converged(mu)) {
+        st = Status::kSolved;
+        break;
+      }
+      if (it >= settings_.max_iter) {
+        st = Status::kMaxIterations;
+        break;
+      }
+      if (alpha_p < settings_.alpha_min || alpha_d < settings_.alpha_min) {
+        st = Status::kNumericalFailure;
+        break;
+      }
+      if (clock.exceeded(settings_.time_budget_s)) {
+        st = Status::kTimeLimit;
+        break;
+      }
+      detail::CholResult fr = factorize(qp, true);
+      ++info.factorizations;
+      for (int retry = 0; (fr != detail::CholResult::kOk || !schur_ok_) && retry < 5; ++retry) {
+        reg_ = std::max(reg_ * 100.0, 1e-10);
+        fr = factorize(qp, true);
+        ++info.factorizations;
+      }
+      if (fr != detail::CholResult::kOk || !schur_ok_) {
+        st = Status::kNumericalFailure;
+        break;
+      }
+      set_comp_rhs(0.0, false);
+      solve_newton(true);
+      double ap = 1.0, ad = 1.0;
+      step_lengths(ap, ad);
+      const double mu_aff = trial_mu(ap, ad);
+      const double target = std::max(detail::mehrotra_sigma(mu_aff, mu) * mu, detail::kIpmFloor);
+      corr_ = dt_.cwiseProduct(dlam_);
+      set_comp_rhs(target, true);
+      solve_newton(true);
+      step_lengths(ap, ad);
+      if (settings_.cond_pred_corr && trial_mu(ap, ad) > 2.0 * mu_aff) {
+        set_comp_rhs(target, false);
+        solve_newton(true);
+        step_lengths(ap, ad);
+      }
+      alpha_p = detail::damp_step(ap);
+      alpha_d = detail::damp_step(ad);
+      if (!settings_.split_step) alpha_p = alpha_d = std::min(alpha_p, alpha_d);
+      x_ += alpha_p * dx_;
+      for (int i = 0; i < 2 * nh_; ++i)
+        if (mask_[i] != 0.0) t_[i] = std::max(t_[i] + alpha_p * dt_[i], detail::kIpmFloor);
+      y_ += alpha_d * dy_;
+      for (int i = 0; i < 2 * nh_; ++i)
+        if (mask_[i] != 0.0) lam_[i] = std::max(lam_[i] + alpha_d * dlam_[i], detail::kIpmFloor);
+      ++it;
+      mu = compute_residuals(qp, true);
+    }
+    info.iterations = it;
+    write_solution(qp, sol);
+    info.objective = objective(qp, sol.x);
+    compute_kkt(qp, sol, info);
+    if (st == Status::kSolved && !sol.all_finite()) st = Status::kNumericalFailure;
+    if (st != Status::kSolved && looks_infeasible()) st = Status::kPrimalInfeasible;
+    info.status = st;
+    info.solve_time_s = clock.elapsed();
+    return info;
+  }
+
+ private:
+  static constexpr int NH = (NV == Dynamic || NIN == Dynamic) ? Dynamic : NV + NIN;
+  static constexpr int NC = NH == Dynamic ? Dynamic : 2 * NH;
+
+  void bounds_of(const Problem& qp, int i, double& lo, double& up) const noexcept {
+    if (i < nv_) {
+      lo = qp.lb[i];
+      up = qp.ub[i];
+    } else {
+      lo = qp.lg[i - nv_];
+      up = qp.ug[i - nv_];
+    }
+  }
+
+  bool analyse(const Problem& qp) noexcept {
+    bool feasible = true;
+    for (int j = 0; j < nv_; ++j) {
+      const double l = qp.lb[j], u = qp.ub[j];
+      const bool fx = finite_lower(l) && finite_upper(u) && u - l <= 1e-12 * (1.0 + std::abs(l));
+      fixed_[j] = fx ? 1.0 : 0.0;
+      xfix_[j] = fx ? 0.5 * (l + u) : 0.0;
+    }
+    num_sides_ = 0;
+    for (int i = 0; i < nh_; ++i) {
+      double lo, up;
+      bounds_of(qp, i, lo, up);
+      lo_[i] = lo;
+      up_[i] = up;
+      bool drop = false;
+      double val = 0.0;
+      if (i < nv_) {
+        drop = fixed_[i] != 0.0;
+        val = xfix_[i];
+      } else {
+        const int r = i - nv_;
+        drop = true;
+        for (int j = 0; j < nv_ && drop; ++j) drop = qp.C(r, j) == 0.0 || fixed_[j] != 0.0;
+        if (drop) val = qp.C.row(r).dot(xfix_);
+      }
+      if (drop) {
+        const double tol = 1e-9 * (1.0 + std::abs(val));
+        if ((finite_lower(lo) && val < lo - tol) || (finite_upper(up) && val > up + tol)) feasible = false;
+        mask_[i] = mask_[nh_ + i] = 0.0;
+      } else {
+        mask_[i] = finite_lower(lo) ? 1.0 : 0.0;
+        mask_[nh_ + i] = finite_upper(up) ? 1.0 : 0.0;
+      }
+    }
+    for (int i = 0; i < 2 * nh_; ++i) num_sides_ += mask_[i] != 0.0 ? 1 : 0;
+    return feasible;
+  }
+
+  void set_point_zero() noexcept {
+    x_ = xfix_;
+    y_.setZero();
+    lam_.setZero();
+    t_.setOnes();
+    dt_.setZero();
+    dlam_.setZero();
+  }
+
+  void constraint_values(const Problem& qp, const BigVec<NV>& x) noexcept {
+    v_.head(nv_) = x;
+    if (nin_ > 0) v_.tail(nin_).noalias() = qp.C * x;
+  }
+
+  void set_side(int i, double slack, double tmin, double mu0, bool keep_dual) noexcept {
+    if (mask_[i] == 0.0) {
+      t_[i] = 1.0;
+      lam_[i] = 0.0;
+      return;
+    }
+    t_[i] = std::max(slack, tmin);
+    lam_[i] = keep_dual ? std::max(lam_[i], tmin) : mu0 / t_[i];
+  }
+
+  // Boxes pushed inside by thr, slacks from the point, lam = mu0 / t (HPIPM's cold rule).
+  void init_slacks(bool keep_dual, double tmin = 0.1) noexcept {
+    const double thr = 0.1;
+    for (int j = 0; j < nv_; ++j) {
+      const bool hl = mask_[j] != 0.0, hu = mask_[nh_ + j] != 0.0;
+      if (hl && hu && up_[j] - lo_[j] < 2.0 * thr) {
+        x_[j] = 0.5 * (lo_[j] + up_[j]);
+      } else {
+        if (hl && x_[j] < lo_[j] + thr) x_[j] = lo_[j] + thr;
+        if (hu && x_[j] > up_[j] - thr) x_[j] = up_[j] - thr;
+      }
+    }
+    constraint_values(*qp_, x_);
+    for (int i = 0; i < nh_; ++i) {
+      set_side(i, v_[i] - lo_[i], tmin, settings_.mu0, keep_dual);
+      set_side(nh_ + i, up_[i] - v_[i], tmin, settings_.mu0, keep_dual);
+    }
+  }
+
+  void load_warm(const Solution& sol, bool dual) noexcept {
+    for (int j = 0; j < nv_; ++j) x_[j] = fixed_[j] != 0.0 ? xfix_[j] : sol.x[j];
+    if (dual) {
+      y_ = sol.y;
+      lam_.head(nv_) = sol.lam_lb;
+      lam_.segment(nv_, nin_) = sol.lam_lg;
+      lam_.segment(nh_, nv_) = sol.lam_ub;
+      lam_.tail(nin_) = sol.lam_ug;
+    } else {
+      y_.setZero();
+    }
+    if (!all_finite(x_) || !all_finite(y_) || !all_finite(lam_)) {
+      x_ = xfix_;
+      y_.setZero();
+      lam_.setZero();
+      dual = false;
+    }
+    if (!dual) {
+      init_slacks(false);
+      return;
+    }
+    constraint_values(*qp_, x_);
+    for (int i = 0; i < nh_; ++i) {
+      set_side(i, v_[i] - lo_[i], settings_.warm_floor, 0.0, true);
+      set_side(nh_ + i, up_[i] - v_[i], settings_.warm_floor, 0.0, true);
+    }
+  }
+
+  double compute_residuals(const Problem& qp, bool with_ineq) noexcept {
+    qp_ = &qp;
+    rg_.noalias() = qp.H * x_;
+    rg_ += qp.g;
+    if (neq_ > 0) {
+      rg_.noalias() += qp.A.transpose() * y_;
+      re_.noalias() = qp.A * x_;
+      re_ -= qp.b;
+    }
+    double ineq = 0.0, comp = 0.0, sum = 0.0;
+    if (with_ineq) {
+      constraint_values(qp, x_);
+      for (int i = 0; i < nh_; ++i) {
+        rd_[i] = mask_[i] != 0.0 ? v_[i] - lo_[i] - t_[i] : 0.0;
+        rd_[nh_ + i] = mask_[nh_ + i] != 0.0 ? up_[i] - v_[i] - t_[nh_ + i] : 0.0;
+        yh_[i] = lam_[nh_ + i] - lam_[i];
+      }
+      add_jt(qp, yh_, rg_);
+      for (int i = 0; i < 2 * nh_; ++i) {
+        if (mask_[i] == 0.0) continue;
+        ineq = std::max(ineq, std::abs(rd_[i]));
+        const double c = lam_[i] * t_[i];
+        comp = std::max(comp, c);
+        sum += c;
+      }
+    } else {
+      rd_.setZero();
+    }
+    for (int j = 0; j < nv_; ++j)
+      if (fixed_[j] != 0.0) rg_[j] = 0.0;
+    res_stat_ = nv_ > 0 ? rg_.template lpNorm<Eigen::Infinity>() : 0.0;
+    res_eq_ = neq_ > 0 ? re_.template lpNorm<Eigen::Infinity>() : 0.0;
+    res_ineq_ = ineq;
+    res_comp_ = comp;
+    mu_ = num_sides_ > 0 ? sum / num_sides_ : 0.0;
+    return mu_;
+  }
+
+  // g += J' y for a row-space vector y (nh): boxes then C' y_g.
+  template <class Y, class G>
+  void add_jt(const Problem& qp, const Y& y, G& g) const noexcept {
+    g += y.head(nv_);
+    if (nin_ > 0) g.noalias() += qp.C.transpose() * y.tail(nin_);
+  }
+
+  bool converged(double mu) const noexcept {
+    if (settings_.abs_form)
+      return mu <= settings_.tol_comp && res_eq_ <= settings_.tol_stat && res_ineq_ <= settings_.tol_stat;
+    return res_stat_ <= settings_.tol_stat && res_eq_ <= settings_.tol_eq && res_ineq_ <= settings_.tol_ineq &&
+           res_comp_ <= settings_.tol_comp;
+  }
+
+  // M = H + reg + Gamma terms (fixed variables decoupled), Cholesky; Schur complement of the equalities.
+  detail::CholResult factorize(const Problem& qp, bool barrier) noexcept {
+    M_ = qp.H;
+    M_.diagonal().array() += reg_;
+    if (barrier) {
+      for (int i = 0; i < nh_; ++i)
+        gam_h_[i] = mask_[i] * lam_[i] / t_[i] + mask_[nh_ + i] * lam_[nh_ + i] / t_[nh_ + i];
+      for (int j = 0; j < nv_; ++j) M_(j, j) += gam_h_[j];
+      // C' G C as rank-one terms on the lower triangle, skipping zero coefficients (condensed MPC rows are sparse).
+      for (int r = 0; r < nin_; ++r) {
+        const double gam = gam_h_[nv_ + r];
+        if (gam == 0.0) continue;
+        for (int j = 0; j < nv_; ++j) {
+          const double cj = qp.C(r, j);
+          if (cj == 0.0) continue;
+          const double f = gam * cj;
+          for (int i = j; i < nv_; ++i) M_(i, j) += f * qp.C(r, i);
+        }
+      }
+    } else {
+      gam_h_.setZero();
+    }
+    for (int j = 0; j < nv_; ++j) {
+      if (fixed_[j] == 0.0) continue;
+      M_.row(j).setZero();
+      M_.col(j).setZero();
+      M_(j, j) = 1.0;
+    }
+    const detail::CholResult r = detail::cholesky_lower_cols(M_, nv_);
+    schur_ok_ = true;
+    if (r != detail::CholResult::kOk || neq_ == 0) return r;
+    // Z = L^{-1} A_free', S = Z'Z.
+    for (int e = 0; e < neq_; ++e) {
+      for (int j = 0; j < nv_; ++j) Z_(j, e) = fixed_[j] != 0.0 ? 0.0 : qp.A(e, j);
+      detail::solve_lower_cols(M_, nv_, Z_.col(e));
+    }
+    for (int e = 0; e < neq_; ++e)
+      for (int f = e; f < neq_; ++f) Sc_(f, e) = Z_.col(f).dot(Z_.col(e));
+    const double dreg = 1e-14 * (1.0 + Sc_.diagonal().cwiseAbs().maxCoeff());
+    Sc_.diagonal().array() += dreg;
+    schur_ok_ = detail::cholesky_lower_cols(Sc_, neq_) == detail::CholResult::kOk;
+    return r;
+  }
+
+  void set_comp_rhs(double target, bool second_order) noexcept {
+    for (int i = 0; i < 2 * nh_; ++i)
+      rm_[i] = mask_[i] != 0.0 ? lam_[i] * t_[i] - target + (second_order ? corr_[i] : 0.0) : 0.0;
+  }
+
+  // [dx; dy] = -K^{-1} [gx; ge] with K = [M A'; A 0] from the factorisation (gx zero on fixed variables).
+  template <class GX, class GE, class DX, class DY>
+  void kkt_solve(const GX& gx, const GE& ge, DX& dx, DY& dy) noexcept {
+    gt_ = gx;
+    detail::solve_lower_cols(M_, nv_, gt_);  // h = L^{-1} gx
+    if (neq_ > 0) {
+      for (int e = 0; e < neq_; ++e) etmp_[e] = ge[e] - Z_.col(e).dot(gt_);  // S dy = ge - Z'h
+      detail::solve_lower_cols(Sc_, neq_, etmp_);
+      detail::solve_lower_transpose_cols(Sc_, neq_, etmp_);
+      dy = etmp_;
+      for (int e = 0; e < neq_; ++e) gt_ += etmp_[e] * Z_.col(e);
+    }
+    detail::solve_lower_transpose_cols(M_, nv_, gt_);
+    dx = -gt_;
+  }
+
+  // Residual of the Newton system without the regularisation: rho = K_true [dx; dy] + [g~; re].
+  double newton_residual(bool barrier) noexcept {
+    const Problem& qp = *qp_;
+    tmp_.noalias() = qp.H * dx_;
+    if (barrier) {
+      for (int j = 0; j < nv_; ++j) tmp_[j] += gam_h_[j] * dx_[j];
+      if (nin_ > 0) {
+        v_.tail(nin_).noalias() = qp.C * dx_;
+        for (int r = 0; r < nin_; ++r) v_[nv_ + r] *= gam_h_[nv_ + r];
+        tmp_.noalias() += qp.C.transpose() * v_.tail(nin_);
+      }
+    }
+    if (neq_ > 0) {
+      tmp_.noalias() += qp.A.transpose() * dy_;
+      rho_e_.noalias() = qp.A * dx_;
+      rho_e_ += re_;
+    }
+    tmp_ += gtil_;
+    for (int j = 0; j < nv_; ++j)
+      if (fixed_[j] != 0.0) tmp_[j] = 0.0;
+    double r = nv_ > 0 ? tmp_.template lpNorm<Eigen::Infinity>() : 0.0;
+    if (neq_ > 0) r = std::max(r, rho_e_.template lpNorm<Eigen::Infinity>());
+    return r;
+  }
+
+  // Newton step: [M A'; A 0][dx; dy] = -[g~; re], then (balance, robust) iterative refinement against the
+  // unregularised matrix, which removes the error of a regularised or ill-conditioned factorisation.
+  void solve_newton(bool barrier) noexcept {
+    gtil_ = rg_;
+    if (barrier) {
+      for (int i = 0; i < nh_; ++i) {
+        const double gl = mask_[i] != 0.0 ? (rm_[i] + lam_[i] * rd_[i]) / t_[i] : 0.0;
+        const double gu = mask_[nh_ + i] != 0.0 ? (rm_[nh_ + i] + lam_[nh_ + i] * rd_[nh_ + i]) / t_[nh_ + i] : 0.0;
+        yh_[i] = gl - gu;
+      }
+      add_jt(*qp_, yh_, gtil_);
+    }
+    for (int j = 0; j < nv_; ++j)
+      if (fixed_[j] != 0.0) gtil_[j] = 0.0;
+    kkt_solve(gtil_, re_, dx_, dy_);
+    double last = kInf;
+    const double ref = 1.0 + (nv_ > 0 ? gtil_.template lpNorm<Eigen::Infinity>() : 0.0);
+    for (int k = 0; k < settings_.itref_corr_max; ++k) {
+      const double r = newton_residual(barrier);
+      if (r <= 1e-14 * ref || !(r < 0.5 * last)) break;
+      last = r;
+      kkt_solve(tmp_, rho_e_, sx_, sy_);
+      dx_ += sx_;
+      if (neq_ > 0) dy_ += sy_;
+    }
+    if (!barrier) return;
+    constraint_values(*qp_, dx_);
+    for (int i = 0; i < nh_; ++i) {
+      if (mask_[i] != 0.0) {
+        dt_[i] = v_[i] + rd_[i];
+        dlam_[i] = -(rm_[i] + lam_[i] * dt_[i]) / t_[i];
+      } else {
+        dt_[i] = dlam_[i] = 0.0;
+      }
+      const int j = nh_ + i;
+      if (mask_[j] != 0.0) {
+        dt_[j] = rd_[j] - v_[i];
+        dlam_[j] = -(rm_[j] + lam_[j] * dt_[j]) / t_[j];
+      } else {
+        dt_[j] = dlam_[j] = 0.0;
+      }
+    }
+  }
+
+  void step_lengths(double& ap, double& ad) const noexcept {
+    ap = detail::max_step(t_, dt_, mask_, 1.0);
+    ad = detail::max_step(lam_, dlam_, mask_, 1.0);
+    if (!settings_.split_step) ap = ad = std::min(ap, ad);
+  }
+
+  double trial_mu(double ap, double ad) const noexcept {
+    if (num_sides_ == 0) return 0.0;
+    return detail::trial_comp_sum(lam_, dlam_, t_, dt_, mask_, ap, ad) / num_sides_;
+  }
+
+  bool iterate_finite() const noexcept {
+    return all_finite(x_) && all_finite(y_) && all_finite(lam_) && all_finite(t_) && std::isfinite(mu_);
+  }
+
+  bool looks_infeasible() const noexcept {
+    if (res_eq_ <= 1e-6 && res_ineq_ <= 1e-6) return false;
+    double lam_max = 0.0;
+    for (int i = 0; i < 2 * nh_; ++i) lam_max = std::max(lam_max, mask_[i] * lam_[i]);
+    return !(lam_max < 1e6);
+  }
+
+  void write_solution(const Problem& qp, Solution& sol) noexcept {
+    sol.x = x_;
+    sol.y = y_;
+    for (int i = 0; i < 2 * nh_; ++i) lam_[i] *= mask_[i];
+    sol.lam_lb = lam_.head(nv_);
+    sol.lam_lg = lam_.segment(nv_, nin_);
+    sol.lam_ub = lam_.segment(nh_, nv_);
+    sol.lam_ug = lam_.tail(nin_);
+    if (fixed_.sum() == 0.0) return;
+    // Multipliers of the eliminated bounds: the stationarity residual of a fixed variable goes to its box.
+    tmp_.noalias() = qp.H * sol.x;
+    tmp_ += qp.g;
+    if (neq_ > 0) tmp_.noalias() += qp.A.transpose() * sol.y;
+    if (nin_ > 0) {
+      yh_.tail(nin_) = sol.lam_ug - sol.lam_lg;
+      tmp_.noalias() += qp.C.transpose() * yh_.tail(nin_);
+    }
+    for (int j = 0; j < nv_; ++j) {
+      if (fixed_[j] == 0.0) continue;
+      const double gj = tmp_[j];
+      if (gj > 0.0) {
+        sol.lam_lb[j] = gj;
+        sol.lam_ub[j] = 0.0;
+      } else {
+        sol.lam_lb[j] = 0.0;
+        sol.lam_ub[j] = -gj;
+      }
+    }
+  }
+
+  // The shared residual where it is allocation-free (every block fixed-size); otherwise the solver's own
+  // residuals, which are those of the original problem too (eliminated bounds aside).
+  static constexpr bool kFixedStorage =
+      kFitsFixed<NV, NV> && kFitsFixed<NEQ, NV> && kFitsFixed<NIN, NV> && NEQ != Dynamic && NIN != Dynamic;
+
+  void compute_kkt(const Problem& qp, const Solution& sol, SolveInfo& info) noexcept {
+    if constexpr (kFixedStorage) {
+      const KktResidual res = kkt_residual(qp, sol);
+      info.res_stat = res.stat;
+      info.res_eq = res.eq;
+      info.res_ineq = res.ineq;
+      info.res_comp = res.comp;
+    } else {
+      (void)qp;
+      (void)sol;
+      info.res_stat = res_stat_;
+      info.res_eq = res_eq_;
+      info.res_ineq = res_ineq_;
+      info.res_comp = res_comp_;
+    }
+  }
+
+  SolveInfo finish_invalid(Solution& sol, SolveInfo& info, const Stopwatch& clock) noexcept {
+    sol.x.setZero();
+    sol.y.setZero();
+    sol.lam_lb.setZero();
+    sol.lam_ub.setZero();
+    sol.lam_lg.setZero();
+    sol.lam_ug.setZero();
+    info.solve_time_s = clock.elapsed();
+    return info;
+  }
+
+  IpmSettings settings_;
+  int nv_, neq_, nin_, nh_ = 0;
+  const Problem* qp_ = nullptr;
+  BigVec<NV> x_, dx_, rg_, gt_, tmp_, gtil_, sx_, fixed_, xfix_;
+  BigVec<NEQ> y_, dy_, re_, etmp_, sy_, rho_e_;
+  BigMat<NV, NV> M_;
+  BigMat<NV, NEQ> Z_;
+  BigMat<NEQ, NEQ> Sc_;
+  BigVec<NH> v_, gam_h_, yh_, lo_, up_;
+  BigVec<NC> t_, lam_, mask_, rd_, rm_, dt_, dlam_, corr_;
+  int num_sides_ = 0;
+  bool schur_ok_ = true;
+  double reg_ = 0.0, psd_reg_ = 0.0;
+  double mu_ = 0.0, res_stat_ = 0.0, res_eq_ = 0.0, res_ineq_ = 0.0, res_comp_ = 0.0;
+};
+
+/// DenseIpm takes dense QPs (fully condensed MPC, WBC).
+template <>
+struct solver_traits<DenseIpm> {
+  static constexpr bool accepts_ocp = false;
+  static constexpr bool accepts_dense = true;
+};
+
+}  // namespace legqp

@@ -1,0 +1,275 @@
+// DenseIpm: Maros-Meszaros files, the condensed MPC QP (heap path), agreement with RiccatiIpm on random OCP QPs
+// written as dense QPs with equalities, bad data, allocation-free solves, warm start.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+
+#include "alloc_counter.hpp"
+#include "io/dense_txt.hpp"
+#include "legqp/solvers/dense/dense_ipm.hpp"
+#include "legqp/solvers/ocp/riccati_ipm.hpp"
+#include "random_ocp.hpp"
+#include "test_paths.hpp"
+
+namespace {
+
+using legqp::DenseIpm;
+using legqp::IpmMode;
+using legqp::IpmSettings;
+using legqp::Status;
+using legqp::WarmStart;
+using DynQp = legqp::io::DynamicDenseQp;
+using DynSol = legqp::io::DynamicDenseSolution;
+
+static_assert(legqp::QpSolver<DenseIpm<DynQp>>);
+static_assert(legqp::solver_traits<DenseIpm>::accepts_dense && !legqp::solver_traits<DenseIpm>::accepts_ocp);
+
+bool read(const std::string& rel, legqp::io::DenseFile& f) {
+  std::string err;
+  const bool ok = legqp::io::read_dense_file(legqp::test::shared_path(rel), f, err);
+  EXPECT_TRUE(ok) << err;
+  return ok;
+}
+
+legqp::SolveInfo solve_file(const legqp::io::DenseFile& f, IpmMode m, DynSol& sol) {
+  DenseIpm<DynQp> solver(f.qp.nv(), f.qp.neq(), f.qp.nin(), IpmSettings::for_mode(m));
+  sol = DynSol::for_problem(f.qp);
+  return solver.solve(f.qp, sol);
+}
+
+// Every Maros file here is convex; the ones with a singular H (QAFIRO, DUAL4 ...) go through the
+// regularised path. Balance and robust must reach the published optimum.
+class MarosFile : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(MarosFile, ReachesPublishedObjective) {
+  legqp::io::DenseFile f;
+  ASSERT_TRUE(read(std::string("data/maros/") + GetParam() + ".txt", f));
+  for (IpmMode m : {IpmMode::kBalance, IpmMode::kRobust}) {
+    SCOPED_TRACE(std::string(legqp::to_string(m)));
+    DynSol sol;
+    const auto info = solve_file(f, m, sol);
+    ASSERT_EQ(info.status, Status::kSolved) << legqp::to_string(info.status) << " after " << info.iterations;
+    const double obj = legqp::objective(f.qp, sol.x) + f.constant;
+    EXPECT_NEAR(obj, f.objective, 1e-6 * std::max(1.0, std::abs(f.objective)));
+    EXPECT_LE(legqp::kkt_residual(f.qp, sol).max(), 1e-6);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Maros, MarosFile,
+                         ::testing::Values("HS21", "HS35", "HS51", "HS118", "QAFIRO", "QPTEST", "DUAL4", "CVXQP2_S"));
+
+TEST(DenseIpmMpc, CondensedN10MatchesHpipm) {
+  legqp::io::DenseFile f;
+  ASSERT_TRUE(read("data/dense/QUADMPC_N10.txt", f));
+  for (IpmMode m : {IpmMode::kSpeedAbs, IpmMode::kSpeed, IpmMode::kBalance, IpmMode::kRobust}) {
+    SCOPED_TRACE(std::string(legqp::to_string(m)));
+    DynSol sol;
+    const auto info = solve_file(f, m, sol);
+    ASSERT_EQ(info.status, Status::kSolved);
+    const double obj = legqp::objective(f.qp, sol.x) + f.constant;
+    const double tol = m == IpmMode::kSpeedAbs ? 1e-4 : 1e-6;
+    EXPECT_NEAR(obj, f.objective, tol * std::max(1.0, std::abs(f.objective)));
+    if (m != IpmMode::kSpeedAbs) {
+      EXPECT_LE(legqp::kkt_residual(f.qp, sol).max(), 1e-6);
+    }
+  }
+}
+
+// ---- random OCP QPs as dense QPs (variables u_0, x_1, u_1, ..., x_N; dynamics as equalities) -------
+using L = legqp::UniformOcpLayout<6, 0, 4, 3, 3, 2, 1>;
+constexpr int kNu = 3, kNx = 4, kN = 6;
+constexpr int kNv = L::num_variables, kNeq = L::num_dynamics, kNin = L::total_ng;
+using FixedQp = legqp::DenseQp<kNv, kNeq, kNin>;
+using FixedSol = legqp::DenseSolution<kNv, kNeq, kNin>;
+
+int x_off(int k) { return kNu + (k - 1) * (kNu + kNx); }
+int u_off(int k) { return k == 0 ? 0 : x_off(k) + kNx; }
+
+void to_dense(const legqp::OcpQp<L>& ocp, FixedQp& qp) {
+  qp.H.setZero();
+  qp.g.setZero();
+  qp.A.setZero();
+  qp.b.setZero();
+  qp.C.setZero();
+  int row = 0;
+  legqp::for_each_stage(
+      [&](int k, const auto& st) {
+        using St = std::remove_cv_t<std::remove_reference_t<decltype(st)>>;
+        constexpr int nu = St::nu, nx = St::nx;
+        if constexpr (nu > 0) {
+          qp.H.template block<nu, nu>(u_off(k), u_off(k)) = st.R;
+          qp.g.template segment<nu>(u_off(k)) = st.r;
+          for (int i = 0; i < St::nbu; ++i) {
+            qp.lb[u_off(k) + st.idxbu[i]] = st.lbu[i];
+            qp.ub[u_off(k) + st.idxbu[i]] = st.ubu[i];
+          }
+        }
+        if constexpr (nx > 0) {
+          qp.H.template block<nx, nx>(x_off(k), x_off(k)) = st.Q;
+          qp.g.template segment<nx>(x_off(k)) = st.q;
+          for (int i = 0; i < St::nbx; ++i) {
+            qp.lb[x_off(k) + st.idxbx[i]] = st.lbx[i];
+            qp.ub[x_off(k) + st.idxbx[i]] = st.ubx[i];
+          }
+          if constexpr (nu > 0) {
+            qp.H.template block<nu, nx>(u_off(k), x_off(k)) = st.S;
+            qp.H.template block<nx, nu>(x_off(k), u_off(k)) = st.S.transpose();
+          }
+        }
+        if constexpr (St::ng > 0) {
+          for (int i = 0; i < St::ng; ++i, ++row) {
+            if constexpr (nu > 0) qp.C.row(row).template segment<nu>(u_off(k)) = st.D.row(i);
+            if constexpr (nx > 0) qp.C.row(row).template segment<nx>(x_off(k)) = st.C.row(i);
+            qp.lg[row] = st.lg[i];
+            qp.ug[row] = st.ug[i];
+          }
+        }
+        if constexpr (St::nx_next > 0) {
+          const int e = k * kNx;
+          qp.A.template block<kNx, kNx>(e, x_off(k + 1)).setIdentity();
+          if constexpr (nu > 0) qp.A.template block<kNx, nu>(e, u_off(k)) = -st.B;
+          if constexpr (nx > 0) qp.A.template block<kNx, nx>(e, x_off(k)) = -st.A;
+          qp.b.template segment<kNx>(e) = st.b;
+        }
+      },
+      ocp.stages);
+  (void)kN;
+}
+
+TEST(DenseIpmRandom, AgreesWithRiccatiIpm) {
+  std::mt19937 rng(51u);
+  for (int trial = 0; trial < 10; ++trial) {
+    SCOPED_TRACE(trial);
+    auto ocp = std::make_unique<legqp::OcpQp<L>>();
+    legqp::test::make_random(*ocp, rng, trial % 2 == 1);
+    IpmSettings s = IpmSettings::for_mode(IpmMode::kBalance);
+    legqp::RiccatiIpm<legqp::OcpQp<L>> ric(s);
+    legqp::OcpSolution<L> osol;
+    const auto ri = ric.solve(*ocp, osol);
+    ASSERT_EQ(ri.status, Status::kSolved);
+    auto qp = std::make_unique<FixedQp>();
+    to_dense(*ocp, *qp);
+    DenseIpm<FixedQp> dense(kNv, kNeq, kNin, s);
+    FixedSol sol;
+    const auto di = dense.solve(*qp, sol);
+    ASSERT_EQ(di.status, Status::kSolved) << legqp::to_string(di.status) << " it " << di.iterations;
+    EXPECT_NEAR(di.objective, ri.objective, 1e-7 * (1.0 + std::abs(ri.objective)));
+    EXPECT_LE(legqp::kkt_residual(*qp, sol).max(), 1e-6);
+    EXPECT_NEAR(sol.x[0], osol.stage<0>().u[0], 1e-5);
+  }
+}
+
+TEST(DenseIpmBadInput, Statuses) {
+  std::mt19937 rng(61u);
+  auto ocp = std::make_unique<legqp::OcpQp<L>>();
+  legqp::test::make_random(*ocp, rng, false);
+  auto base = std::make_unique<FixedQp>();
+  to_dense(*ocp, *base);
+  auto run = [&](const FixedQp& qp) {
+    DenseIpm<FixedQp> solver(kNv, kNeq, kNin, IpmSettings::for_mode(IpmMode::kBalance));
+    FixedSol sol;
+    const auto info = solver.solve(qp, sol);
+    EXPECT_TRUE(sol.all_finite());
+    return info.status;
+  };
+  {
+    auto qp = std::make_unique<FixedQp>(*base);
+    qp->C(1, 2) = std::nan("");
+    EXPECT_EQ(run(*qp), Status::kInvalidInput);
+  }
+  {
+    auto qp = std::make_unique<FixedQp>(*base);
+    qp->g[3] = legqp::kInf;
+    EXPECT_EQ(run(*qp), Status::kInvalidInput);
+  }
+  {
+    auto qp = std::make_unique<FixedQp>(*base);
+    qp->lb[0] = qp->ub[0] + 1.0;
+    EXPECT_EQ(run(*qp), Status::kInvalidInput);
+  }
+  {
+    auto qp = std::make_unique<FixedQp>(*base);
+    qp->H(5, 5) = -10.0;
+    EXPECT_EQ(run(*qp), Status::kNotConvex);
+  }
+  {
+    // A fixed variable outside a row that sees only it.
+    auto qp = std::make_unique<FixedQp>(*base);
+    qp->lb[1] = qp->ub[1] = 2.0;
+    qp->C.row(0).setZero();
+    qp->C(0, 1) = 1.0;
+    qp->lg[0] = -legqp::kInf;
+    qp->ug[0] = 1.0;
+    EXPECT_EQ(run(*qp), Status::kPrimalInfeasible);
+  }
+  {
+    // Contradictory equalities and bounds: never solved.
+    auto qp = std::make_unique<FixedQp>(*base);
+    qp->A.row(0).setZero();
+    qp->A(0, 0) = 1.0;
+    qp->b[0] = 10.0;
+    qp->ub[0] = 1.0;
+    const Status st = run(*qp);
+    EXPECT_NE(st, Status::kSolved);
+  }
+}
+
+TEST(DenseIpmAllocation, NoHeapFixedAndDynamic) {
+  std::mt19937 rng(71u);
+  auto ocp = std::make_unique<legqp::OcpQp<L>>();
+  legqp::test::make_random(*ocp, rng, true);
+  auto qp = std::make_unique<FixedQp>();
+  to_dense(*ocp, *qp);
+  DenseIpm<FixedQp> fixed(kNv, kNeq, kNin, IpmSettings::for_mode(IpmMode::kBalance));
+  FixedSol fsol;
+  fixed.solve(*qp, fsol);
+  legqp::io::DenseFile f;
+  ASSERT_TRUE(read("data/dense/QUADMPC_N10.txt", f));
+  DenseIpm<DynQp> dyn(f.qp.nv(), f.qp.neq(), f.qp.nin(), IpmSettings::for_mode(IpmMode::kSpeed));
+  DynSol dsol = DynSol::for_problem(f.qp);
+  dyn.solve(f.qp, dsol);
+  {
+    legqp::test::AllocationWindow window;
+    for (int r = 0; r < 3; ++r) {
+      fixed.solve(*qp, fsol);
+      fixed.solve(*qp, fsol, WarmStart::kPrimalDual);
+    }
+    EXPECT_EQ(window.count(), 0u);
+  }
+  {
+    legqp::test::AllocationWindow window;
+    for (int r = 0; r < 2; ++r) {
+      dyn.solve(f.qp, dsol);
+      dyn.solve(f.qp, dsol, WarmStart::kPrimalDual);
+    }
+    EXPECT_EQ(window.count(), 0u);
+  }
+}
+
+TEST(DenseIpmWarmStart, PerturbedProblemNeedsFewerIterations) {
+  std::mt19937 rng(81u);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  int it_warm = 0, it_cold = 0;
+  for (int trial = 0; trial < 5; ++trial) {
+    auto ocp = std::make_unique<legqp::OcpQp<L>>();
+    legqp::test::make_random(*ocp, rng, false);
+    auto qp = std::make_unique<FixedQp>();
+    to_dense(*ocp, *qp);
+    DenseIpm<FixedQp> solver(kNv, kNeq, kNin, IpmSettings::for_mode(IpmMode::kBalance));
+    FixedSol warm, cold;
+    ASSERT_EQ(solver.solve(*qp, warm).status, Status::kSolved);
+    for (int i = 0; i < kNx; ++i) qp->b[i] += 0.01 * noise(rng);
+    const auto iw = solver.solve(*qp, warm, WarmStart::kPrimalDual);
+    const auto ic = solver.solve(*qp, cold);
+    ASSERT_EQ(iw.status, Status::kSolved);
+    ASSERT_EQ(ic.status, Status::kSolved);
+    EXPECT_NEAR(iw.objective, ic.objective, 1e-6 * (1.0 + std::abs(ic.objective)));
+    it_warm += iw.iterations;
+    it_cold += ic.iterations;
+  }
+  EXPECT_LT(it_warm, it_cold);
+}
+
+}  // namespace
