@@ -42,7 +42,8 @@ struct DualActiveSetSettings {
   double eps_prox_auto = 1e-6;
   double chol_sing_rel = 1e-12;  ///< Cholesky pivot below this * max(1, max H_ii) marks H singular (legqp's choice)
   /// H, A and C (and which variables are fixed) are those of the previous solve: the Cholesky factor and the
-  /// working-set factorisation are kept, only g, b and bounds are read (DAQP's update mask v|d).
+  /// working-set factorisation are kept, only g, b and bounds are read and validated (DAQP's update mask v|d).
+  /// A change in which variables are fixed is detected and refactorises.
   bool reuse_matrices = false;
   double time_budget_s = 0.0;  ///< wall-time budget, 0 = none (DAQP HEAD time_limit, 0 = none)
 };
@@ -108,9 +109,9 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
     Stopwatch sw;
     SolveInfo info;
     iters_ = 0;
-    info.status = validate(qp);
-    if (info.status != Status::kSolved) return finish_invalid(info, sw);
     const bool reuse = settings_.reuse_matrices && factored_;
+    info.status = Reduced::check(qp, reuse);
+    if (info.status != Status::kSolved) return finish_invalid(info, sw);
     const bool rebuilt = red_.build(qp, reuse);
     const int n = red_.nf();
     if (rebuilt || !factored_) {
@@ -170,7 +171,7 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
     has_kept_ = (st == Status::kSolved || st == Status::kMaxIterations || st == Status::kTimeLimit);
     if (st == Status::kSolved && !sol.all_finite()) st = Status::kNumericalFailure;
     info.status = st;
-    info.objective = objective(qp, sol.x);
+    info.objective = red_.objective(x_);
     info.solve_time_s = sw.elapsed();
     return info;
   }

@@ -41,7 +41,8 @@ struct GoldfarbIdnaniSettings {
   double eta_prox = 1e-6;        ///< proximal loop stops when ||x_k+1 - x_k||_inf <= eta_prox max(1, ||x||_inf)
   double chol_sing_rel = 1e-12;  ///< Cholesky pivot below this * max(1, max H_ii) marks H singular
   /// H, A and C (and the fixed variables) are those of the previous solve: keep L^{-T} (eiquadprog's
-  /// is_inverse_provided_) and, with WarmStart::kPrimalDual, the J, R of the last active set.
+  /// is_inverse_provided_) and, with WarmStart::kPrimalDual, the J, R of the last active set. Only g, b and the
+  /// bounds are then read and validated; a change in which variables are fixed is detected and refactorises.
   bool reuse_matrices = false;
 };
 
@@ -103,9 +104,9 @@ class GoldfarbIdnani<DenseQp<NV, NEQ, NIN>> {
     Stopwatch sw;
     SolveInfo info;
     iters_ = 0;
-    info.status = validate(qp);
-    if (info.status != Status::kSolved) return finish(info, sw);
     const bool reuse = settings_.reuse_matrices && factored_;
+    info.status = Reduced::check(qp, reuse);
+    if (info.status != Status::kSolved) return finish(info, sw);
     const bool rebuilt = red_.build(qp, reuse);
     const int n = red_.nf();
     if (rebuilt || !factored_) {
@@ -157,7 +158,7 @@ class GoldfarbIdnani<DenseQp<NV, NEQ, NIN>> {
     has_kept_ = (st == Status::kSolved || st == Status::kMaxIterations || st == Status::kTimeLimit);
     if (st == Status::kSolved && !sol.all_finite()) st = Status::kNumericalFailure;
     info.status = st;
-    info.objective = objective(qp, sol.x);
+    info.objective = red_.objective(x_);
     return finish(info, sw);
   }
 

@@ -136,11 +136,13 @@ class DasReducedQp {
       lg[r] = finite_lower(qp.lg[r]) ? qp.lg[r] : -kInf;
       ug[r] = finite_upper(qp.ug[r]) ? qp.ug[r] : kInf;
     }
+    f_fixed_ = 0.0;
     if (nf < nv_) {
       for (int j = 0; j < nv_; ++j) {
         if (!fixed_mask_[j]) continue;
         const double xj = xfull[j];
         if (xj == 0.0) continue;
+        f_fixed_ += (qp.g[j] + 0.5 * qp.H.col(j).dot(xfull)) * xj;
         for (int r = 0; r < nf; ++r) g[r] += qp.H(free_[r], j) * xj;
         for (int r = 0; r < neq_; ++r) b[r] -= qp.A(r, j) * xj;
         for (int r = 0; r < nin_; ++r) {
@@ -156,6 +158,19 @@ class DasReducedQp {
       ub[r] = finite_upper(qp.ub[j]) ? qp.ub[j] : kInf;
     }
     return rebuild;
+  }
+
+  /// \brief validate(qp), or with `vectors_only` (matrices promised unchanged and validated before) only g, b and
+  /// the bounds: the O(n^2 + m n) matrix scan would dominate a hot-started solve.
+  [[nodiscard]] static Status check(const Qp& qp, bool vectors_only) noexcept {
+    if (!vectors_only) return validate(qp);
+    if (!all_finite(qp.g) || !all_finite(qp.b) || !bounds_ordered(qp.lg, qp.ug) || !bounds_ordered(qp.lb, qp.ub))
+      return Status::kInvalidInput;
+    for (int i = 0; i < qp.nin(); ++i)
+      if (qp.lg[i] >= kInfBound || qp.ug[i] <= -kInfBound) return Status::kInvalidInput;
+    for (int i = 0; i < qp.nv(); ++i)
+      if (qp.lb[i] >= kInfBound || qp.ub[i] <= -kInfBound) return Status::kInvalidInput;
+    return Status::kSolved;
   }
 
   [[nodiscard]] int nv() const noexcept { return nv_; }
@@ -263,19 +278,43 @@ class DasReducedQp {
   }
 
   /// Bound multipliers of the fixed variables, from stationarity in the original problem (all other multipliers
-  /// must already be in sol).
+  /// must already be in sol). Only rows with a nonzero multiplier are visited.
   template <class Sol>
   void fixed_multipliers(const Qp& qp, Sol& sol) const noexcept {
     if (nf_ == nv_) return;
+    for (int j = 0; j < nv_; ++j)
+      if (fixed_mask_[j]) sol.lam_ub[j] = qp.H.col(j).dot(sol.x) + qp.g[j];  // gradient, split below
+    if constexpr (NEQ != 0) {
+      for (int r = 0; r < neq_; ++r) {
+        const double y = sol.y[r];
+        if (y == 0.0) continue;
+        for (int j = 0; j < nv_; ++j)
+          if (fixed_mask_[j]) sol.lam_ub[j] += qp.A(r, j) * y;
+      }
+    }
+    if constexpr (NIN != 0) {
+      for (int r = 0; r < nin_; ++r) {
+        const double mu = sol.lam_ug[r] - sol.lam_lg[r];
+        if (mu == 0.0) continue;
+        for (int j = 0; j < nv_; ++j)
+          if (fixed_mask_[j]) sol.lam_ub[j] += qp.C(r, j) * mu;
+      }
+    }
+    // H x + g + ... + lam_ub - lam_lb = 0
     for (int j = 0; j < nv_; ++j) {
       if (!fixed_mask_[j]) continue;
-      double r = qp.H.col(j).dot(sol.x) + qp.g[j];
-      if constexpr (NEQ != 0) r += qp.A.col(j).dot(sol.y);
-      if constexpr (NIN != 0) r += qp.C.col(j).dot(sol.lam_ug) - qp.C.col(j).dot(sol.lam_lg);
-      // H x + g + ... + lam_ub - lam_lb = 0
+      const double r = sol.lam_ub[j];
       sol.lam_ub[j] = r < 0.0 ? -r : 0.0;
       sol.lam_lb[j] = r > 0.0 ? r : 0.0;
     }
+  }
+
+  /// Objective 1/2 x'Hx + g'x of the original problem at the point whose free part is xr (cost of the free block).
+  template <class V>
+  [[nodiscard]] double objective(const V& xr) const noexcept {
+    double quad = 0.0;
+    for (int j = 0; j < nf_; ++j) quad += xr[j] * H.col(j).head(nf_).dot(xr.head(nf_));
+    return 0.5 * quad + g.head(nf_).dot(xr.head(nf_)) + f_fixed_;
   }
 
   /// \brief Stores the multiplier mu of row i (reduced numbering) into sol: mu is the multiplier of a_i x in
@@ -353,6 +392,7 @@ class DasReducedQp {
 
  private:
   int nv_, neq_, nin_, nf_ = 0;
+  double f_fixed_ = 0.0;  // objective of the fixed part
   bool built_ = false;
   BigVec<NEQ> inv_norm_eq_;
   BigVec<NIN> inv_norm_in_;
