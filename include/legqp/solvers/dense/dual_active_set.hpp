@@ -21,7 +21,7 @@
 #include "legqp/core/storage.hpp"
 #include "legqp/core/timer.hpp"
 #include "legqp/qp/dense_qp.hpp"
-#include "legqp/solvers/dense/detail/das_reduced_qp.hpp"
+#include "legqp/solvers/dense/detail/das_driver.hpp"
 
 namespace legqp {
 
@@ -63,7 +63,13 @@ template <class Qp>
 class DualActiveSet;
 
 template <int NV, int NEQ, int NIN>
-class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
+class DualActiveSet<DenseQp<NV, NEQ, NIN>>
+    : private detail::DasDriver<DualActiveSet<DenseQp<NV, NEQ, NIN>>, NV, NEQ, NIN> {
+  using Base = detail::DasDriver<DualActiveSet<DenseQp<NV, NEQ, NIN>>, NV, NEQ, NIN>;
+  friend Base;
+  using Base::eps_, Base::factored_, Base::iters_, Base::keep_con_, Base::keep_mu_, Base::keep_side_, Base::nkeep_,
+      Base::red_, Base::x_, Base::geff_, Base::push_keep;
+
  public:
   using Problem = DenseQp<NV, NEQ, NIN>;
   using Solution = DenseSolution<NV, NEQ, NIN>;
@@ -73,15 +79,11 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
   static constexpr int kRows = Reduced::kMaxRows;
 
   explicit DualActiveSet(int nv = NV, int neq = NEQ, int nin = NIN, const Settings& settings = {})
-      : settings_(settings), red_(nv, neq, nin) {
+      : Base(nv, neq, nin, nv + 1), settings_(settings) {
     const int cap = nv + 1;
     allocate(R_, nv, nv);
     allocate(v_, nv);
     allocate(u_, nv);
-    allocate(x_, nv);
-    allocate(xc_, nv);
-    allocate(dx_prev_, nv);
-    allocate(geff_, nv);
     allocate(tmp_, nv);
     allocate(MwT_, nv, cap);
     allocate(L_, cap, cap);
@@ -93,9 +95,6 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
     allocate(p_, cap);
     detail::das_allocate_idx(ws_con_, cap);
     detail::das_allocate_idx(ws_side_, cap);
-    detail::das_allocate_idx(keep_con_, cap);
-    detail::das_allocate_idx(keep_side_, cap);
-    allocate(keep_mu_, cap);
     detail::das_allocate_idx(active_, neq + nin + nv);
   }
 
@@ -106,74 +105,7 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
 
   /// Solves qp. No heap allocation; see the class comment for warm-start semantics.
   SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
-    Stopwatch sw;
-    SolveInfo info;
-    iters_ = 0;
-    const bool reuse = settings_.reuse_matrices && factored_;
-    info.status = Reduced::check(qp, reuse);
-    if (info.status != Status::kSolved) return finish_invalid(info, sw);
-    const bool rebuilt = red_.build(qp, reuse);
-    const int n = red_.nf();
-    if (rebuilt || !factored_) {
-      const Status fs = factor(info);
-      if (fs != Status::kSolved) {
-        info.status = fs;
-        has_kept_ = false;
-        return finish_invalid(info, sw);
-      }
-      ldl_valid_ = false;
-    }
-    // Working set to start from.
-    if (ws == WarmStart::kPrimalDual && has_kept_ && ldl_valid_) {
-      // Hot start: W, its L D L' and multipliers stay as the previous solve left them.
-      drop_unusable_slots();
-    } else {
-      if (ws == WarmStart::kPrimalDual && !has_kept_) keep_from_solution(sol);
-      const bool use_keep = ws == WarmStart::kPrimalDual;
-      build_working_set(use_keep);
-    }
-    // Proximal centre.
-    if (eps_ > 0.0 && ws != WarmStart::kNone) {
-      for (int r = 0; r < n; ++r) xc_[r] = sol.x[red_.free_var(r)];
-    } else {
-      xc_.head(n).setZero();
-    }
-    Status st = Status::kSolved;
-    double dx_prev = kInf;
-    for (;;) {
-      geff_.head(n) = red_.g.head(n) - eps_ * xc_.head(n);
-      v_.head(n) = geff_.head(n);
-      R_.topLeftCorner(n, n).transpose().template triangularView<Eigen::Lower>().solveInPlace(v_.head(n));
-      st = ldp(sw);
-      if (st != Status::kSolved || eps_ == 0.0) break;
-      const double dx = (x_.head(n) - xc_.head(n)).template lpNorm<Eigen::Infinity>();
-      const double xn = x_.head(n).template lpNorm<Eigen::Infinity>();
-      if (!(dx <= settings_.eta_prox * std::max(1.0, xn))) {
-        // A step that does not shrink may follow a recession direction: check it before going on.
-        dx_prev_.head(n) = x_.head(n) - xc_.head(n);
-        if (dx >= 0.5 * dx_prev && red_.is_recession_direction(dx_prev_, tmp_)) {
-          st = Status::kDualInfeasible;
-          break;
-        }
-        if (!std::isfinite(dx)) {
-          st = Status::kNumericalFailure;
-          break;
-        }
-        dx_prev = dx;
-        xc_.head(n) = x_.head(n);
-        continue;
-      }
-      break;
-    }
-    info.iterations = iters_;
-    write_solution(qp, sol);
-    save_keep();
-    has_kept_ = (st == Status::kSolved || st == Status::kMaxIterations || st == Status::kTimeLimit);
-    if (st == Status::kSolved && !sol.all_finite()) st = Status::kNumericalFailure;
-    info.status = st;
-    info.objective = red_.objective(x_);
-    info.solve_time_s = sw.elapsed();
-    return info;
+    return this->run(qp, sol, ws, settings_);
   }
 
  private:
@@ -190,12 +122,8 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
       c = detail::das_cholesky(red_.H, shift, n, settings_.chol_sing_rel, R_);
       ++info.factorizations;
     }
-    if (c != detail::DasChol::kOk) {
-      factored_ = false;
-      return Status::kNotConvex;
-    }
+    if (c != detail::DasChol::kOk) return Status::kNotConvex;
     eps_ = shift;
-    factored_ = true;
     return Status::kSolved;
   }
 
@@ -218,6 +146,20 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
     const double nrm = tmp_.head(n).norm();
     if (!(nrm > settings_.zero_tol)) return AddResult::kZeroRow;
     MwT_.col(q).head(n) = tmp_.head(n) / nrm;
+    const double dnew = ldl_row(q);
+    D_[q] = dnew;
+    ws_con_[q] = con;
+    ws_side_[q] = int(side);
+    wnorm_[q] = nrm;
+    lam_[q] = lam0;
+    active_[con] = q + 1;
+    ++q_;
+    return dnew < settings_.sing_tol ? AddResult::kSingular : AddResult::kOk;
+  }
+
+  // Row q of L from the rows 0..q-1 already factored (L D l = M_W m_q); returns the new pivot 1 - l'Dl.
+  double ldl_row(int q) noexcept {
+    const int n = red_.nf();
     double dnew = 1.0;
     if (q > 0) {
       p_.head(q).noalias() = MwT_.topLeftCorner(n, q).transpose() * MwT_.col(q).head(n);
@@ -229,14 +171,7 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
       }
     }
     L_(q, q) = 1.0;
-    D_[q] = dnew;
-    ws_con_[q] = con;
-    ws_side_[q] = int(side);
-    wnorm_[q] = nrm;
-    lam_[q] = lam0;
-    active_[con] = q + 1;
-    ++q_;
-    return dnew < settings_.sing_tol ? AddResult::kSingular : AddResult::kOk;
+    return dnew;
   }
 
   void pop_slot() noexcept {
@@ -284,21 +219,7 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
 
   // Rebuilds L D L' from the stored rows of W (after many updates, or when a pivot got small).
   void refactor_ldl() noexcept {
-    const int n = red_.nf();
-    for (int q = 0; q < q_; ++q) {
-      double dnew = 1.0;
-      if (q > 0) {
-        p_.head(q).noalias() = MwT_.topLeftCorner(n, q).transpose() * MwT_.col(q).head(n);
-        L_.topLeftCorner(q, q).template triangularView<Eigen::UnitLower>().solveInPlace(p_.head(q));
-        for (int i = 0; i < q; ++i) {
-          const double li = p_[i] / D_[i];
-          L_(q, i) = li;
-          dnew -= li * p_[i];
-        }
-      }
-      L_(q, q) = 1.0;
-      D_[q] = std::max(dnew, settings_.sing_tol);
-    }
+    for (int q = 0; q < q_; ++q) D_[q] = std::max(ldl_row(q), settings_.sing_tol);
   }
 
   // Cold / warm working set built row by row: always-active rows first, then the kept rows.
@@ -330,7 +251,23 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
         else if (r == AddResult::kOk) lam_[q_ - 1] = (side == detail::DasSide::kUpper ? 1.0 : -1.0) * keep_mu_[k] * wnorm_[q_ - 1];
       }
     }
-    ldl_valid_ = true;
+  }
+
+  // Driver hook: the working set to start from (hot: W and its L D L' as the previous solve left them).
+  void start(WarmStart ws, const Solution&, bool hot) noexcept {
+    if (hot) {
+      drop_unusable_slots();
+    } else {
+      build_working_set(ws == WarmStart::kPrimalDual);
+    }
+  }
+
+  // Driver hook: the least-distance problem for the gradient geff_.
+  Status inner(const Stopwatch& sw) noexcept {
+    const int n = red_.nf();
+    v_.head(n) = geff_.head(n);
+    R_.topLeftCorner(n, n).transpose().template triangularView<Eigen::Lower>().solveInPlace(v_.head(n));
+    return ldp(sw);
   }
 
   // Hot start: rows whose active side has become infinite, or whose kind changed, leave W.
@@ -345,20 +282,6 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
     }
   }
 
-  // Working set from the multipliers of a solution (first solve with kPrimalDual).
-  void keep_from_solution(const Solution& sol) noexcept {
-    nkeep_ = 0;
-    const int cap = static_cast<int>(keep_mu_.size());
-    red_.for_each_active(sol, [&](int con, detail::DasSide side, double mu) {
-      if (nkeep_ < cap) push_keep(con, side, mu);
-    });
-  }
-  void push_keep(int con, detail::DasSide side, double mu) noexcept {
-    keep_con_[nkeep_] = con;
-    keep_side_[nkeep_] = int(side);
-    keep_mu_[nkeep_] = mu;
-    ++nkeep_;
-  }
   // Remembers W in the original numbering, for a warm start after the matrices changed.
   void save_keep() noexcept {
     nkeep_ = 0;
@@ -481,34 +404,20 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>> {
   }
 
   // ---- output --------------------------------------------------------------------------------------------------
-  void write_solution(const Problem& qp, Solution& sol) noexcept {
-    red_.expand_x(x_, sol.x);
-    sol.y.setZero();
-    sol.lam_lg.setZero();
-    sol.lam_ug.setZero();
-    sol.lam_lb.setZero();
-    sol.lam_ub.setZero();
+  // Driver hook: multipliers of W into sol.
+  void scatter(Solution& sol) const noexcept {
     for (int s = 0; s < q_; ++s) red_.scatter_multiplier(ws_con_[s], lam_[s] / wnorm_[s], sol);
-    red_.fixed_multipliers(qp, sol);
-  }
-
-  SolveInfo& finish_invalid(SolveInfo& info, const Stopwatch& sw) noexcept {
-    info.solve_time_s = sw.elapsed();
-    return info;
   }
 
   Settings settings_;
-  Reduced red_;
   BigMat<NV, NV> R_;  // upper Cholesky factor of H + eps I over the free variables
-  BigVec<NV> v_, u_, x_, xc_, dx_prev_, geff_, tmp_;
+  BigVec<NV> v_, u_, tmp_;
   BigMat<NV, kCap> MwT_;  // normalised rows of M in W, as columns
   BigMat<kCap, kCap> L_;  // unit lower factor of M_W M_W'
-  BigVec<kCap> D_, lam_, lam_star_, dW_, wnorm_, p_, keep_mu_;
-  detail::DasIdx<kCap> ws_con_, ws_side_, keep_con_, keep_side_;
+  BigVec<kCap> D_, lam_, lam_star_, dW_, wnorm_, p_;
+  detail::DasIdx<kCap> ws_con_, ws_side_;
   detail::DasIdx<kRows> active_;  // slot + 1 of each constraint in W, 0 when not
-  int q_ = 0, nkeep_ = 0, iters_ = 0;
-  double eps_ = 0.0;
-  bool factored_ = false, ldl_valid_ = false, has_kept_ = false;
+  int q_ = 0;
 };
 
 /// DualActiveSet takes dense QPs only.

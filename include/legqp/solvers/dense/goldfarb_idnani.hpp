@@ -20,7 +20,7 @@
 #include "legqp/core/storage.hpp"
 #include "legqp/core/timer.hpp"
 #include "legqp/qp/dense_qp.hpp"
-#include "legqp/solvers/dense/detail/das_reduced_qp.hpp"
+#include "legqp/solvers/dense/detail/das_driver.hpp"
 
 namespace legqp {
 
@@ -61,7 +61,13 @@ template <class Qp>
 class GoldfarbIdnani;
 
 template <int NV, int NEQ, int NIN>
-class GoldfarbIdnani<DenseQp<NV, NEQ, NIN>> {
+class GoldfarbIdnani<DenseQp<NV, NEQ, NIN>>
+    : private detail::DasDriver<GoldfarbIdnani<DenseQp<NV, NEQ, NIN>>, NV, NEQ, NIN> {
+  using Base = detail::DasDriver<GoldfarbIdnani<DenseQp<NV, NEQ, NIN>>, NV, NEQ, NIN>;
+  friend Base;
+  using Base::eps_, Base::iters_, Base::keep_con_, Base::keep_mu_, Base::keep_side_, Base::nkeep_, Base::red_,
+      Base::x_, Base::geff_, Base::push_keep;
+
  public:
   using Problem = DenseQp<NV, NEQ, NIN>;
   using Solution = DenseSolution<NV, NEQ, NIN>;
@@ -70,27 +76,20 @@ class GoldfarbIdnani<DenseQp<NV, NEQ, NIN>> {
   static constexpr int kRows = Reduced::kMaxRows;
 
   explicit GoldfarbIdnani(int nv = NV, int neq = NEQ, int nin = NIN, const Settings& settings = {})
-      : settings_(settings), red_(nv, neq, nin) {
+      : Base(nv, neq, nin, nv + 1), settings_(settings) {
     allocate(Rc_, nv, nv);
     allocate(J0_, nv, nv);
     allocate(J_, nv, nv);
     allocate(R_, nv, nv);
-    allocate(x_, nv);
-    allocate(xc_, nv);
-    allocate(dxp_, nv);
-    allocate(geff_, nv);
     allocate(np_, nv);
     allocate(d_, nv);
     allocate(z_, nv);
     allocate(r_, nv);
     allocate(w_, nv);
     allocate(u_, nv);
-    allocate(keep_mu_, nv);
     detail::das_allocate_idx(ws_con_, nv);
     detail::das_allocate_idx(ws_dir_, nv);
     detail::das_allocate_idx(ws_imm_, nv);
-    detail::das_allocate_idx(keep_con_, nv);
-    detail::das_allocate_idx(keep_side_, nv);
     detail::das_allocate_idx(active_, neq + nin + nv);
   }
 
@@ -101,87 +100,40 @@ class GoldfarbIdnani<DenseQp<NV, NEQ, NIN>> {
 
   /// Solves qp without heap allocation; see the class comment for warm-start semantics.
   SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
-    Stopwatch sw;
-    SolveInfo info;
-    iters_ = 0;
-    const bool reuse = settings_.reuse_matrices && factored_;
-    info.status = Reduced::check(qp, reuse);
-    if (info.status != Status::kSolved) return finish(info, sw);
-    const bool rebuilt = red_.build(qp, reuse);
-    const int n = red_.nf();
-    if (rebuilt || !factored_) {
-      if (!factor()) {
-        info.status = Status::kNotConvex;
-        has_kept_ = false;
-        ++info.factorizations;
-        return finish(info, sw);
-      }
-      ++info.factorizations;
-      jr_valid_ = false;
-    }
-    const bool hot = ws == WarmStart::kPrimalDual && has_kept_ && jr_valid_;
-    if (!hot) {
-      if (ws == WarmStart::kPrimalDual && !has_kept_) keep_from_solution(sol);
-      build_active_set(ws == WarmStart::kPrimalDual);
-    } else {
-      drop_unusable();
-    }
-    if (eps_ > 0.0 && ws != WarmStart::kNone) {
-      for (int r = 0; r < n; ++r) xc_[r] = sol.x[red_.free_var(r)];
-    } else {
-      xc_.head(n).setZero();
-    }
-    Status st = Status::kSolved;
-    double dx_prev = kInf;
-    for (;;) {
-      geff_.head(n) = red_.g.head(n) - eps_ * xc_.head(n);
-      st = iterate(sw);
-      if (st != Status::kSolved || eps_ == 0.0) break;
-      dxp_.head(n) = x_.head(n) - xc_.head(n);
-      const double dx = dxp_.head(n).template lpNorm<Eigen::Infinity>();
-      const double xn = x_.head(n).template lpNorm<Eigen::Infinity>();
-      if (dx <= settings_.eta_prox * std::max(1.0, xn)) break;
-      if (!std::isfinite(dx)) {
-        st = Status::kNumericalFailure;
-        break;
-      }
-      if (dx >= 0.5 * dx_prev && red_.is_recession_direction(dxp_, w_)) {
-        st = Status::kDualInfeasible;
-        break;
-      }
-      dx_prev = dx;
-      xc_.head(n) = x_.head(n);
-    }
-    info.iterations = iters_;
-    write_solution(qp, sol);
-    save_keep();
-    has_kept_ = (st == Status::kSolved || st == Status::kMaxIterations || st == Status::kTimeLimit);
-    if (st == Status::kSolved && !sol.all_finite()) st = Status::kNumericalFailure;
-    info.status = st;
-    info.objective = red_.objective(x_);
-    return finish(info, sw);
+    return this->run(qp, sol, ws, settings_);
   }
 
  private:
   // H (+ shift) = Rc' Rc; J0 = Rc^{-1} (so that J0 J0' = H^{-1}).
-  bool factor() noexcept {
+  Status factor(SolveInfo& info) noexcept {
+    ++info.factorizations;
     const int n = red_.nf();
     double dmax = 1.0;
     for (int j = 0; j < n; ++j) dmax = std::max(dmax, std::abs(red_.H(j, j)));
     const double shift = settings_.regularization > 0.0 ? settings_.regularization * dmax : 0.0;
     const detail::DasChol c = detail::das_cholesky(red_.H, shift, n, settings_.chol_sing_rel, Rc_);
-    if (c != detail::DasChol::kOk) {
-      factored_ = false;
-      return false;
-    }
+    if (c != detail::DasChol::kOk) return Status::kNotConvex;
     for (int j = 0; j < n; ++j) {
       J0_.col(j).head(n).setZero();
       J0_(j, j) = 1.0;
       Rc_.topLeftCorner(j + 1, j + 1).template triangularView<Eigen::Upper>().solveInPlace(J0_.col(j).head(j + 1));
     }
     eps_ = shift;
-    factored_ = true;
-    return true;
+    return Status::kSolved;
+  }
+
+  // Driver hooks: starting active set (hot: J, R as the previous solve left them), inner solve, multipliers.
+  void start(WarmStart ws, const Solution&, bool hot) noexcept {
+    if (hot) {
+      drop_unusable();
+    } else {
+      build_active_set(ws == WarmStart::kPrimalDual);
+    }
+  }
+  Status inner(const Stopwatch& sw) noexcept { return iterate(sw); }
+  // Slot form n'x >= b with u >= 0: the multiplier of a x is -dir * u.
+  void scatter(Solution& sol) const noexcept {
+    for (int s = 0; s < q_; ++s) red_.scatter_multiplier(ws_con_[s], -double(ws_dir_[s]) * u_[s], sol);
   }
 
   // ---- active set ---------------------------------------------------------------------------------------------
@@ -292,7 +244,6 @@ class GoldfarbIdnani<DenseQp<NV, NEQ, NIN>> {
         add_row(i, dir, false, keep_mu_[k]);
       }
     }
-    jr_valid_ = true;
   }
 
   void drop_unusable() noexcept {
@@ -304,19 +255,6 @@ class GoldfarbIdnani<DenseQp<NV, NEQ, NIN>> {
     }
   }
 
-  void keep_from_solution(const Solution& sol) noexcept {
-    nkeep_ = 0;
-    const int cap = static_cast<int>(keep_mu_.size());
-    red_.for_each_active(sol, [&](int con, detail::DasSide side, double mu) {
-      if (nkeep_ < cap && side != detail::DasSide::kEqual) push_keep(con, side, mu);
-    });
-  }
-  void push_keep(int con, detail::DasSide side, double mu) noexcept {
-    keep_con_[nkeep_] = con;
-    keep_side_[nkeep_] = int(side);
-    keep_mu_[nkeep_] = mu;
-    ++nkeep_;
-  }
   void save_keep() noexcept {
     nkeep_ = 0;
     for (int s = 0; s < q_; ++s) {
@@ -416,32 +354,12 @@ class GoldfarbIdnani<DenseQp<NV, NEQ, NIN>> {
     }
   }
 
-  void write_solution(const Problem& qp, Solution& sol) noexcept {
-    red_.expand_x(x_, sol.x);
-    sol.y.setZero();
-    sol.lam_lg.setZero();
-    sol.lam_ug.setZero();
-    sol.lam_lb.setZero();
-    sol.lam_ub.setZero();
-    // Slot form n'x >= b with u >= 0: mu of a x is -dir * u.
-    for (int s = 0; s < q_; ++s) red_.scatter_multiplier(ws_con_[s], -double(ws_dir_[s]) * u_[s], sol);
-    red_.fixed_multipliers(qp, sol);
-  }
-
-  SolveInfo& finish(SolveInfo& info, const Stopwatch& sw) noexcept {
-    info.solve_time_s = sw.elapsed();
-    return info;
-  }
-
   Settings settings_;
-  Reduced red_;
   BigMat<NV, NV> Rc_, J0_, J_, R_;  // Cholesky factor, its inverse, the working J and the active-set triangle
-  BigVec<NV> x_, xc_, dxp_, geff_, np_, d_, z_, r_, w_, u_, keep_mu_;
-  detail::DasIdx<NV> ws_con_, ws_dir_, ws_imm_, keep_con_, keep_side_;
+  BigVec<NV> np_, d_, z_, r_, w_, u_;
+  detail::DasIdx<NV> ws_con_, ws_dir_, ws_imm_;
   detail::DasIdx<kRows> active_;
-  int q_ = 0, nkeep_ = 0, iters_ = 0;
-  double eps_ = 0.0;
-  bool factored_ = false, jr_valid_ = false, has_kept_ = false;
+  int q_ = 0;
 };
 
 /// GoldfarbIdnani takes dense QPs only.
