@@ -58,3 +58,192 @@ void check_reference(const std::string& file, double obj_ref) {
 
 TEST(OcpAdmmReference, N10) { check_reference<10>("data/ocp/qp_N10.json", -23.981824798233); }
 TEST(OcpAdmmReference, N20) { check_reference<20>("data/ocp/qp_N20.json", -50.439079575236); }
+
+namespace {
+
+// A random stage-wise QP with x_0 given, boxes on u and x and one general row per stage.
+using SmallLayout = legqp::UniformOcpLayout<6, 3, 3, 2, 2, 1, 3>;
+using SmallQp = legqp::OcpQp<SmallLayout>;
+using SmallSol = legqp::OcpSolution<SmallLayout>;
+
+SmallQp random_small_qp(unsigned seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  SmallQp qp;
+  for (int i = 0; i < 3; ++i) qp.x0[i] = 0.5 * U(gen);
+  legqp::for_each_stage(
+      [&](int, auto& st) {
+        using St = std::remove_reference_t<decltype(st)>;
+        for (int i = 0; i < St::nx_next; ++i) {
+          for (int j = 0; j < St::nx; ++j) st.A(i, j) = (i == j ? 1.0 : 0.0) + 0.1 * U(gen);
+          for (int j = 0; j < St::nu; ++j) st.B(i, j) = 0.5 * U(gen);
+          st.b[i] = 0.05 * U(gen);
+        }
+        legqp::Mat<St::nx, St::nx> M;
+        for (int i = 0; i < St::nx; ++i)
+          for (int j = 0; j < St::nx; ++j) M(i, j) = U(gen);
+        st.Q = M.transpose() * M + legqp::Mat<St::nx, St::nx>::Identity();
+        st.R.setIdentity();
+        st.R *= 0.5;
+        for (int i = 0; i < St::nx; ++i) st.q[i] = 2.0 * U(gen);
+        for (int i = 0; i < St::nu; ++i) st.r[i] = 2.0 * U(gen);
+        st.lbu.setConstant(-0.3);
+        st.ubu.setConstant(0.3);
+        st.lbx.setConstant(-1.5);
+        st.ubx.setConstant(1.0);
+        for (int i = 0; i < St::ng; ++i) {
+          for (int j = 0; j < St::nx; ++j) st.C(i, j) = 0.1 * U(gen);
+          for (int j = 0; j < St::nu; ++j) st.D(i, j) = U(gen);
+          st.lg[i] = -0.2;
+          st.ug[i] = 0.25;
+        }
+      },
+      qp.stages);
+  return qp;
+}
+
+}  // namespace
+
+TEST(OcpAdmmSmall, GivenInitialStateBoxesAndGeneralRowsReachKkt) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const SmallQp qp = random_small_qp(seed);
+    AdmmSettings s;
+    s.eps_abs = s.eps_rel = 1e-7;
+    s.polish = true;
+    OcpAdmm<SmallQp> solver(s);
+    SmallSol sol;
+    const auto info = solver.solve(qp, sol);
+    ASSERT_EQ(info.status, Status::kSolved) << seed;
+    EXPECT_EQ(sol.stage<0>().x, qp.x0);
+    const auto res = legqp::kkt_residual(qp, sol);
+    EXPECT_LE(res.max(), 1e-6) << "seed " << seed << " stat " << res.stat << " eq " << res.eq << " ineq "
+                               << res.ineq << " comp " << res.comp;
+    // Some bound must be active, or the problem would not test the splitting.
+    double lam = 0.0;
+    legqp::for_each_stage([&](int, const auto& ss) { lam += ss.lam_ubu.sum() + ss.lam_lbu.sum() + ss.lam_ubx.sum(); },
+                          sol.stages);
+    EXPECT_GT(lam, 1e-3);
+  }
+}
+
+TEST(OcpAdmmSmall, DetectsPrimalInfeasibility) {
+  SmallQp qp = random_small_qp(4);
+  // The last state must lie far outside what |u| <= 0.3 can reach in 6 steps.
+  qp.stages.terminal().lbx.setConstant(50.0);
+  qp.stages.terminal().ubx.setConstant(60.0);
+  OcpAdmm<SmallQp> solver;
+  SmallSol sol;
+  const auto info = solver.solve(qp, sol);
+  EXPECT_EQ(info.status, Status::kPrimalInfeasible);
+  EXPECT_TRUE(sol.all_finite());
+}
+
+TEST(OcpAdmmSmall, DetectsDualInfeasibility) {
+  // Linear cost on free inputs and states: unbounded below.
+  using L = legqp::UniformOcpLayout<4, 2, 2, 1, 0, 0>;
+  legqp::OcpQp<L> qp;
+  legqp::for_each_stage(
+      [](int, auto& st) {
+        using St = std::remove_reference_t<decltype(st)>;
+        if constexpr (St::nx_next > 0) {
+          st.A.setIdentity();
+          st.B(1, 0) = 1.0;
+        }
+        st.r.setConstant(1.0);
+      },
+      qp.stages);
+  OcpAdmm<legqp::OcpQp<L>> solver;
+  legqp::OcpSolution<L> sol;
+  const auto info = solver.solve(qp, sol);
+  EXPECT_EQ(info.status, Status::kDualInfeasible);
+}
+
+TEST(OcpAdmmSmall, InvalidAndNonConvexInputs) {
+  SmallQp qp = random_small_qp(5);
+  OcpAdmm<SmallQp> solver;
+  SmallSol sol;
+  SmallQp bad = qp;
+  bad.stage<2>().q[0] = std::nan("");
+  EXPECT_EQ(solver.solve(bad, sol).status, Status::kInvalidInput);
+  bad = qp;
+  bad.stage<3>().Q(1, 1) = -5.0;
+  EXPECT_EQ(solver.solve(bad, sol).status, Status::kNotConvex);
+  AdmmSettings s;
+  s.alpha = 2.5;
+  OcpAdmm<SmallQp> bad_settings(s);
+  EXPECT_EQ(bad_settings.solve(qp, sol).status, Status::kInvalidInput);
+  // The solver recovers on valid data.
+  EXPECT_EQ(solver.solve(qp, sol).status, Status::kSolved);
+}
+
+TEST(OcpAdmmCache, FactorisationReusedWhenOnlyVectorsChange) {
+  auto qp = load<10>("data/ocp/qp_N10.json");
+  using L = legqp::io::MpcFileLayout<10>;
+  AdmmSettings s;
+  s.adaptive_rho = false;  // rho fixed: any refactorisation would come from the data
+  auto solver = std::make_unique<OcpAdmm<FileQp<10>>>(s);
+  auto sol = std::make_unique<legqp::OcpSolution<L>>();
+  auto info = solver->solve(*qp, *sol);
+  ASSERT_EQ(info.status, Status::kSolved);
+  EXPECT_EQ(info.factorizations, 1);
+  // New initial state (it enters b_0), new gradient: same matrices.
+  qp->stage<0>().b *= 1.01;
+  qp->stage<3>().q[2] += 0.1;
+  info = solver->solve(*qp, *sol, legqp::WarmStart::kPrimalDual);
+  ASSERT_EQ(info.status, Status::kSolved);
+  EXPECT_EQ(info.factorizations, 0);
+  info = solver->solve(*qp, *sol);
+  EXPECT_EQ(info.factorizations, 0);
+  // A matrix change forces one.
+  qp->stage<4>().Q(0, 0) *= 2.0;
+  info = solver->solve(*qp, *sol);
+  ASSERT_EQ(info.status, Status::kSolved);
+  EXPECT_EQ(info.factorizations, 1);
+  // So does a row turning into an equality (its rho changes).
+  qp->stage<5>().lg[0] = qp->stage<5>().ug[0] = -1.0;
+  info = solver->solve(*qp, *sol);
+  EXPECT_EQ(info.factorizations, 1);
+}
+
+TEST(OcpAdmmWarmStart, SequenceNeedsFewerIterationsThanColdStarts) {
+  auto qp = load<10>("data/ocp/qp_N10.json");
+  using L = legqp::io::MpcFileLayout<10>;
+  const auto b0 = qp->stage<0>().b;
+  auto warm = std::make_unique<OcpAdmm<FileQp<10>>>();
+  auto cold = std::make_unique<OcpAdmm<FileQp<10>>>();
+  auto sw = std::make_unique<legqp::OcpSolution<L>>();
+  auto sc = std::make_unique<legqp::OcpSolution<L>>();
+  ASSERT_EQ(warm->solve(*qp, *sw).status, Status::kSolved);
+  int it_warm = 0, it_cold = 0;
+  for (int i = 1; i <= 6; ++i) {
+    qp->stage<0>().b = b0 * (1.0 + 0.01 * ((i % 2) ? i : -i));
+    const auto iw = warm->solve(*qp, *sw, legqp::WarmStart::kPrimalDual);
+    const auto ic = cold->solve(*qp, *sc);
+    ASSERT_EQ(iw.status, Status::kSolved);
+    ASSERT_EQ(ic.status, Status::kSolved);
+    it_warm += iw.iterations;
+    it_cold += ic.iterations;
+  }
+  EXPECT_LT(it_warm, it_cold);
+}
+
+TEST(OcpAdmmAllocation, RepeatedSolvesDoNotAllocate) {
+  auto qp = load<10>("data/ocp/qp_N10.json");
+  using L = legqp::io::MpcFileLayout<10>;
+  auto solver = std::make_unique<OcpAdmm<FileQp<10>>>();
+  auto sol = std::make_unique<legqp::OcpSolution<L>>();
+  auto qp2 = std::make_unique<FileQp<10>>(*qp);
+  qp2->stage<2>().Q(0, 0) *= 1.5;
+  int solved = 0;
+  {
+    legqp::test::AllocationWindow window;
+    for (int i = 0; i < 3; ++i) {
+      solved += solver->solve(*qp, *sol).ok();
+      solved += solver->solve(*qp, *sol, legqp::WarmStart::kPrimalDual).ok();
+      solver->settings().polish = (i == 1);
+      solved += solver->solve(*qp2, *sol).ok();  // new matrices: setup and refactorisation inside solve()
+    }
+    EXPECT_EQ(window.count(), 0u);
+  }
+  EXPECT_EQ(solved, 9);
+}

@@ -8,6 +8,7 @@
 
 #include "legqp/core/numeric.hpp"
 #include "legqp/core/status.hpp"
+#include "legqp/core/timer.hpp"
 #include "legqp/solvers/admm_settings.hpp"
 
 namespace legqp::detail::admm {
@@ -86,6 +87,13 @@ inline int guess_active(RowKind k, double z, double y, double lo, double hi) noe
   return 0;
 }
 
+/// Whether a polished point replaces the ADMM one: its worse residual must improve on the ADMM point's worse one.
+/// (OSQP asks both residuals to improve; on the MPC problems the polish trades a 1e-8 dual residual for a 1e-5
+/// primal one, which this rule accepts.)
+inline bool polish_better(const Residuals& polished, const Residuals& admm) noexcept {
+  return polished.finite() && std::max(polished.prim, polished.dual) < std::max(admm.prim, admm.dual);
+}
+
 /// Multiplier increment projected onto the polar of the bounds' recession cone (OSQP's certificate test).
 inline double project_certificate(double dy, double lo, double hi) noexcept {
   if (!std::isfinite(hi)) dy = std::min(dy, 0.0);
@@ -104,5 +112,106 @@ inline bool in_recession_cone(double adx, double lo, double hi, double tol) noex
   if (std::isfinite(lo) && adx < -tol) return false;
   return true;
 }
+
+/// \brief The solve sequence both ADMM solvers share: checks, setup when the matrices changed, rho and
+/// factorisation reuse, the iteration with its periodic checks and rho adaptation, polish, output.
+///
+/// `Impl` befriends this struct and provides: `inputs_ok(qp, sol)`, `matrices_changed(qp)`, `copy_matrices(qp)`,
+/// `convex()`, `ruiz(qp)`, `scale_matrices()`, `scale_vectors(qp)` (true when a row class changed),
+/// `set_rho_vector()`, `refactor(info)`, `initialise(sol, ws)`, `admm_iteration()`, `residuals()`,
+/// `primal_infeasible()`, `dual_infeasible()`, `polish(info, res)`, `write_solution(sol)`, `objective_of(qp, sol)`
+/// and the members `settings_`, `rho_`, `rho_fact_`, `sigma_fact_`, `setup_valid_`, `factor_valid_`, `polished_`.
+struct Driver {
+  template <class Impl, class Qp, class Sol>
+  static SolveInfo solve(Impl& impl, const Qp& qp, Sol& sol, WarmStart ws) noexcept {
+    Stopwatch clock;
+    SolveInfo info;
+    const AdmmSettings& s = impl.settings_;
+    impl.polished_ = false;
+    auto stop = [&](Status st) {
+      info.status = st;
+      info.solve_time_s = clock.elapsed();
+      return info;
+    };
+    if (!impl.inputs_ok(qp, sol) || !settings_valid(s)) return stop(Status::kInvalidInput);
+    if (!impl.setup_valid_ || impl.matrices_changed(qp)) {
+      impl.copy_matrices(qp);
+      if (!impl.convex()) {
+        impl.setup_valid_ = false;
+        return stop(Status::kNotConvex);
+      }
+      impl.ruiz(qp);
+      impl.scale_matrices();
+      impl.setup_valid_ = true;
+      impl.factor_valid_ = false;
+    }
+    const bool kinds_changed = impl.scale_vectors(qp);
+    if (ws == WarmStart::kNone) impl.rho_ = std::clamp(s.rho, s.rho_min, s.rho_max);
+    if (!impl.factor_valid_ || kinds_changed || impl.rho_ != impl.rho_fact_ || s.sigma != impl.sigma_fact_) {
+      impl.set_rho_vector();
+      // With sigma > 0 a convex problem always factorises: a failure means curvature the LDL' test missed.
+      if (!impl.refactor(info)) return stop(Status::kNotConvex);
+    }
+    impl.initialise(sol, ws);
+
+    Residuals res;
+    Status status = Status::kMaxIterations;
+    int iter = 0;
+    for (iter = 1; iter <= s.max_iter; ++iter) {
+      impl.admm_iteration();
+      const bool last = iter == s.max_iter;
+      const bool out_of_time = clock.exceeded(s.time_budget_s);
+      const bool check = last || out_of_time || (s.check_termination > 0 && iter % s.check_termination == 0);
+      const bool adapt = s.adaptive_rho && s.adaptive_rho_interval > 0 && iter % s.adaptive_rho_interval == 0;
+      if (!check && !adapt) continue;
+      res = impl.residuals();
+      if (!res.finite()) {
+        status = Status::kNumericalFailure;
+        break;
+      }
+      if (check) {
+        if (res.converged(s)) {
+          status = Status::kSolved;
+          break;
+        }
+        if (impl.primal_infeasible()) {
+          status = Status::kPrimalInfeasible;
+          break;
+        }
+        if (impl.dual_infeasible()) {
+          status = Status::kDualInfeasible;
+          break;
+        }
+      }
+      if (out_of_time) {
+        status = Status::kTimeLimit;
+        break;
+      }
+      if (adapt) {
+        const double est = rho_estimate(impl.rho_, res, s);
+        if (rho_update_worth(impl.rho_, est, s)) {
+          impl.rho_ = est;
+          impl.set_rho_vector();
+          if (!impl.refactor(info)) {
+            status = Status::kNumericalFailure;
+            break;
+          }
+        }
+      }
+    }
+    info.iterations = std::min(iter, s.max_iter);
+    if (status == Status::kSolved && s.polish) impl.polish(info, res);
+    impl.write_solution(sol);
+    // After a certificate or a failure the next solve restarts from settings().rho, as OSQP does.
+    if (status == Status::kPrimalInfeasible || status == Status::kDualInfeasible ||
+        status == Status::kNumericalFailure)
+      impl.rho_ = std::clamp(s.rho, s.rho_min, s.rho_max);
+    if (status == Status::kSolved && !sol.all_finite()) status = Status::kNumericalFailure;
+    info.objective = impl.objective_of(qp, sol);
+    info.res_stat = res.dual;
+    info.res_ineq = res.prim;
+    return stop(status);
+  }
+};
 
 }  // namespace legqp::detail::admm

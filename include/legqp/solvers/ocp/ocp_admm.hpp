@@ -157,96 +157,7 @@ class OcpAdmm<OcpQp<Layout>> {
   /// Solves `qp`. `ws = kPrimal` starts from sol's u, x; `kPrimalDual` also from its multipliers; both keep the
   /// adapted rho of the previous solve. `kNone` starts from zero with `settings().rho`.
   SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
-    Stopwatch clock;
-    SolveInfo info;
-    polished_ = false;
-    if (validate(qp) != Status::kSolved || !detail::admm::settings_valid(settings_)) {
-      info.status = Status::kInvalidInput;
-      info.solve_time_s = clock.elapsed();
-      return info;
-    }
-    if (!setup_valid_ || matrices_changed(qp)) {
-      copy_matrices(qp);
-      if (!stages_convex()) {
-        setup_valid_ = false;
-        info.status = Status::kNotConvex;
-        info.solve_time_s = clock.elapsed();
-        return info;
-      }
-      ruiz(qp);
-      scale_matrices();
-      setup_valid_ = true;
-      factor_valid_ = false;
-    }
-    const bool kinds_changed = scale_vectors(qp);
-    if (ws == WarmStart::kNone) rho_ = std::clamp(settings_.rho, settings_.rho_min, settings_.rho_max);
-    if (!factor_valid_ || kinds_changed || rho_ != rho_fact_ || settings_.sigma != sigma_fact_) {
-      set_rho_vector();
-      if (!refactor(info)) return fail(info, clock, Status::kNotConvex);
-    }
-    initialise(sol, ws);
-
-    const AdmmSettings& s = settings_;
-    const double alpha = s.alpha;
-    detail::admm::Residuals res;
-    Status status = Status::kMaxIterations;
-    int iter = 0;
-    for (iter = 1; iter <= s.max_iter; ++iter) {
-      admm_iteration(alpha);
-      const bool last = iter == s.max_iter;
-      const bool out_of_time = clock.exceeded(s.time_budget_s);
-      const bool check = last || out_of_time || (s.check_termination > 0 && iter % s.check_termination == 0);
-      const bool adapt = s.adaptive_rho && s.adaptive_rho_interval > 0 && iter % s.adaptive_rho_interval == 0;
-      if (check || adapt) {
-        res = residuals();
-        if (!res.finite()) {
-          status = Status::kNumericalFailure;
-          break;
-        }
-        if (check) {
-          if (res.converged(s)) {
-            status = Status::kSolved;
-            break;
-          }
-          if (primal_infeasible()) {
-            status = Status::kPrimalInfeasible;
-            break;
-          }
-          if (dual_infeasible()) {
-            status = Status::kDualInfeasible;
-            break;
-          }
-        }
-        if (out_of_time) {
-          status = Status::kTimeLimit;
-          break;
-        }
-        if (adapt) {
-          const double est = detail::admm::rho_estimate(rho_, res, s);
-          if (detail::admm::rho_update_worth(rho_, est, s)) {
-            rho_ = est;
-            set_rho_vector();
-            if (!refactor(info)) {
-              status = Status::kNumericalFailure;
-              break;
-            }
-          }
-        }
-      }
-    }
-    info.iterations = std::min(iter, s.max_iter);
-    if (status == Status::kSolved && s.polish) polish(info, res);
-    write_solution(qp, sol);
-    if (status == Status::kPrimalInfeasible || status == Status::kDualInfeasible ||
-        status == Status::kNumericalFailure)
-      rho_ = std::clamp(s.rho, s.rho_min, s.rho_max);  // the next solve restarts, as OSQP does
-    if (status == Status::kSolved && !sol.all_finite()) status = Status::kNumericalFailure;
-    info.status = status;
-    info.objective = objective(qp, sol);
-    info.res_stat = res.dual;
-    info.res_ineq = res.prim;
-    info.solve_time_s = clock.elapsed();
-    return info;
+    return detail::admm::Driver::solve(*this, qp, sol, ws);
   }
 
  private:
@@ -257,16 +168,15 @@ class OcpAdmm<OcpQp<Layout>> {
   using Work = StageArray<Layout, detail::OcpAdmmStage>;
   using Factors = StageArray<Layout, detail::OcpAdmmFactor>;
   static constexpr int nx0 = Problem::nx0;
+  static constexpr int kPolishPasses = 3;  // active-set corrections of the polish
 
   template <class T>
   using Plain = std::remove_cv_t<std::remove_reference_t<T>>;
 
-  SolveInfo fail(SolveInfo& info, const Stopwatch& clock, Status st) noexcept {
-    factor_valid_ = false;
-    info.status = st;
-    info.solve_time_s = clock.elapsed();
-    return info;
-  }
+  friend struct detail::admm::Driver;
+
+  bool inputs_ok(const Problem& qp, const Solution&) const noexcept { return validate(qp) == Status::kSolved; }
+  double objective_of(const Problem& qp, const Solution& sol) const noexcept { return objective(qp, sol); }
 
   // ---- setup: change detection, convexity, Ruiz scaling ----------------------------------------------------
 
@@ -298,7 +208,7 @@ class OcpAdmm<OcpQp<Layout>> {
   }
 
   // Each stage's Hessian [R S; S' Q] must be positive semidefinite (on u alone where x_0 is data).
-  bool stages_convex() const noexcept {
+  bool convex() const noexcept {
     bool ok = true;
     for_each_stage(
         [&](int k, const auto& w) {
@@ -710,8 +620,8 @@ class OcpAdmm<OcpQp<Layout>> {
         w_, sol.stages);
   }
 
-  void admm_iteration(double alpha) noexcept {
-    const double sigma = settings_.sigma;
+  void admm_iteration() noexcept {
+    const double sigma = settings_.sigma, alpha = settings_.alpha;
     for_each_stage(
         [&](int, auto& w) {
           w.x_prev = w.x;
@@ -794,25 +704,20 @@ class OcpAdmm<OcpQp<Layout>> {
           Vec<nu> cu = Vec<nu>::Zero();
           Vec<nx> cxk = Vec<nx>::Zero();
           rows_apply_t(w, w.y, 1.0, cu, cxk);
-          for (int i = 0; i < nu; ++i) {
-            const double s = 1.0 / (c_ * w.du[i]);
-            spx = std::max(spx, std::abs(pu[i]));
-            px = std::max(px, std::abs(pu[i]) * s);
-            saty = std::max(saty, std::abs(cu[i]));
-            aty = std::max(aty, std::abs(cu[i]) * s);
-            sqn = std::max(sqn, std::abs(w.r[i]));
-            qn = std::max(qn, std::abs(w.r[i]) * s);
-          }
-          if (k > 0)
-            for (int i = 0; i < nx; ++i) {
-              const double s = 1.0 / (c_ * w.dx[i]);
-              spx = std::max(spx, std::abs(pxk[i]));
-              px = std::max(px, std::abs(pxk[i]) * s);
-              saty = std::max(saty, std::abs(cxk[i]));
-              aty = std::max(aty, std::abs(cxk[i]) * s);
-              sqn = std::max(sqn, std::abs(w.q[i]));
-              qn = std::max(qn, std::abs(w.q[i]) * s);
+          // Unscaled norms divide by c .* d; the state of stage 0 is data and has no row.
+          auto fold = [&](const auto& pv, const auto& cv, const auto& qv, const auto& dv) {
+            for (int i = 0; i < pv.size(); ++i) {
+              const double s = 1.0 / (c_ * dv[i]);
+              spx = std::max(spx, std::abs(pv[i]));
+              px = std::max(px, std::abs(pv[i]) * s);
+              saty = std::max(saty, std::abs(cv[i]));
+              aty = std::max(aty, std::abs(cv[i]) * s);
+              sqn = std::max(sqn, std::abs(qv[i]));
+              qn = std::max(qn, std::abs(qv[i]) * s);
             }
+          };
+          fold(pu, cu, w.r, w.du);
+          if (k > 0) fold(pxk, cxk, w.q, w.dx);
           w.gu = pu + w.r + cu;
           w.gx = pxk + w.q + cxk;
         },
@@ -951,56 +856,73 @@ class OcpAdmm<OcpQp<Layout>> {
           w.y_prev = w.y;
         },
         w_);
-    ++info.factorizations;
-    if (!factorize(fac_pol_, delta, true)) return restore_admm_point();
-    // Regularised solve: (P + delta I + rows_a' rows_a / delta) x = -q + rows_a' target / delta.
-    for_each_stage(
-        [&](int, auto& w) {
-          w.gu = w.r;
-          w.gx = w.q;
-          w.tmp = w.rho_p.cwiseProduct(w.target);
-          rows_apply_t(w, w.tmp, -1.0, w.gu, w.gx);
-        },
-        w_);
-    riccati_solve<true>(fac_pol_, x0_);
-    for_each_stage(
-        [&](int, auto& w) {
-          w.x = w.xt;
-          w.u = w.ut;
-          w.pip = w.pi;
-          rows_apply(w, w.u, w.x, w.cx);
-          w.y = w.rho_p.cwiseProduct(w.cx - w.target);
-        },
-        w_);
-    for (int j = 0; j < settings_.polish_refine_iter; ++j) {
-      polish_stationarity();  // (gu, gx) = current stationarity residual = -r1
+    // Rows whose multiplier comes out with the wrong sign leave the active set and the polish is redone
+    // (dependent active rows, such as a fixed input and a friction row through it, split y arbitrarily).
+    for (int pass = 0; pass < kPolishPasses; ++pass) {
+      for_each_step([&](int, auto cur, auto) { std::get<0>(cur).bt = std::get<0>(cur).b; }, w_);
+      ++info.factorizations;
+      if (!factorize(fac_pol_, delta, true)) return restore_admm_point();
+      // Regularised solve: (P + delta I + rows_a' rows_a / delta) x = -q + rows_a' target / delta.
       for_each_stage(
           [&](int, auto& w) {
-            rows_apply(w, w.u, w.x, w.cx);
-            w.tmp = w.target - w.cx;  // r2 on active rows (rho_p = 0 elsewhere)
-            w.cx = w.rho_p.cwiseProduct(w.tmp);
-            rows_apply_t(w, w.cx, -1.0, w.gu, w.gx);
+            w.gu = w.r;
+            w.gx = w.q;
+            w.tmp = w.rho_p.cwiseProduct(w.target);
+            rows_apply_t(w, w.tmp, -1.0, w.gu, w.gx);
           },
           w_);
-      for_each_step(
-          [&](int, auto cur, auto nxt) {
-            auto& w = std::get<0>(cur);
-            const auto& wn = std::get<0>(nxt);
-            w.bt = w.b - wn.x;
-            detail::mul_add(w.bt, w.A, w.x);
-            detail::mul_add(w.bt, w.B, w.u);
-          },
-          w_);
-      riccati_solve<true>(fac_pol_, Vec<nx0>::Zero().eval());
+      riccati_solve<true>(fac_pol_, x0_);
       for_each_stage(
-          [&](int k, auto& w) {
-            if (k > 0) w.x += w.xt;
-            w.u += w.ut;
-            w.pip += w.pi;
-            rows_apply(w, w.ut, w.xt, w.cx);
-            w.y += w.rho_p.cwiseProduct(w.cx - w.tmp);
+          [&](int, auto& w) {
+            w.x = w.xt;
+            w.u = w.ut;
+            w.pip = w.pi;
+            rows_apply(w, w.u, w.x, w.cx);
+            w.y = w.rho_p.cwiseProduct(w.cx - w.target);
           },
           w_);
+      for (int j = 0; j < settings_.polish_refine_iter; ++j) {
+        polish_stationarity();  // (gu, gx) = current stationarity residual = -r1
+        for_each_stage(
+            [&](int, auto& w) {
+              rows_apply(w, w.u, w.x, w.cx);
+              w.tmp = w.target - w.cx;  // r2 on active rows (rho_p = 0 elsewhere)
+              w.cx = w.rho_p.cwiseProduct(w.tmp);
+              rows_apply_t(w, w.cx, -1.0, w.gu, w.gx);
+            },
+            w_);
+        for_each_step(
+            [&](int, auto cur, auto nxt) {
+              auto& w = std::get<0>(cur);
+              const auto& wn = std::get<0>(nxt);
+              w.bt = w.b - wn.x;
+              detail::mul_add(w.bt, w.A, w.x);
+              detail::mul_add(w.bt, w.B, w.u);
+            },
+            w_);
+        riccati_solve<true>(fac_pol_, Vec<nx0>::Zero().eval());
+        for_each_stage(
+            [&](int k, auto& w) {
+              if (k > 0) w.x += w.xt;
+              w.u += w.ut;
+              w.pip += w.pi;
+              rows_apply(w, w.ut, w.xt, w.cx);
+              w.y += w.rho_p.cwiseProduct(w.cx - w.tmp);
+            },
+            w_);
+      }
+      bool dropped = false;
+      for_each_stage(
+          [&](int, auto& w) {
+            for (int i = 0; i < w.y.size(); ++i)
+              if (w.kind[i] != detail::admm::RowKind::kEq && w.act[i] * w.y[i] < 0.0) {
+                w.act[i] = 0;
+                w.rho_p[i] = w.target[i] = 0.0;
+                dropped = true;
+              }
+          },
+          w_);
+      if (!dropped) break;
     }
     for_each_step([&](int, auto cur, auto) { std::get<0>(cur).bt = std::get<0>(cur).b; }, w_);
     // Candidate point: z the projection of the rows, y with the sign of its active side.
@@ -1017,8 +939,7 @@ class OcpAdmm<OcpQp<Layout>> {
         },
         w_);
     const detail::admm::Residuals pr = residuals();
-    const bool better = finite && pr.finite() && (pr.prim < res.prim || pr.prim < 1e-10) &&
-                        (pr.dual < res.dual || pr.dual < 1e-10);
+    const bool better = finite && detail::admm::polish_better(pr, res);
     if (better) {
       res = pr;
       polished_ = true;
@@ -1041,7 +962,7 @@ class OcpAdmm<OcpQp<Layout>> {
 
   // ---- output -----------------------------------------------------------------------------------------------
 
-  void write_solution(const Problem& qp, Solution& sol) noexcept {
+  void write_solution(Solution& sol) noexcept {
     residuals();  // gradient and pi of the final point
     for_each_stage(
         [&](int k, const auto& w, auto& ss) {
@@ -1050,7 +971,7 @@ class OcpAdmm<OcpQp<Layout>> {
           ss.u = w.du.cwiseProduct(w.u);
           ss.x = w.dx.cwiseProduct(w.x);
           if (k == 0) {
-            if constexpr (nx0 > 0) ss.x = qp.x0;
+            if constexpr (nx0 > 0) ss.x = x0_;
           }
           for (int i = 0; i < W::m; ++i) {
             const double yi = w.e[i] * w.y[i] / c_;

@@ -1,0 +1,185 @@
+#pragma once
+/// \file convex_mpc.hpp
+/// \brief `ConvexMpc<N, Np, Solver>`: the SRBD MPC of one control cycle, structure chosen at compile time.
+///
+/// Builds the sparse MPC QP (`SrbdMpcBuilder<N>`), condenses it as Np says (Np = N: sparse, solved as built;
+/// 1 <= Np < N: partial condensing into Np blocks; Np = 0: full condensing to a dense QP), solves it with
+/// `Solver<CondensedQp>`, expands the solution back to the original variables and hands out the first forces and
+/// the predicted states. A solver that cannot take the chosen structure is refused at compile time.
+
+#include <memory>
+#include <type_traits>
+
+#include "legqp/condensing/full_condensing.hpp"
+#include "legqp/condensing/partial_condensing.hpp"
+#include "legqp/core/solver.hpp"
+#include "legqp/core/status.hpp"
+#include "legqp/core/timer.hpp"
+#include "legqp/mpc/srbd_mpc.hpp"
+
+namespace legqp {
+
+namespace detail {
+template <int N, int Np>
+struct MpcCondensing {
+  using type = PartialCondensing<MpcLayout<N>, Np>;
+};
+template <int N>
+struct MpcCondensing<N, 0> {
+  using type = FullCondensing<MpcLayout<N>>;
+};
+}  // namespace detail
+
+/// \brief Convex single-rigid-body MPC with horizon N, condensing level Np and a solver template.
+/// \tparam N horizon, \tparam Np 0 (dense), 1..N-1 (partially condensed), N (sparse),
+/// \tparam Solver a solver template (`RiccatiIpm`, `OcpAdmm` for Np >= 1; `DualActiveSet`, `GoldfarbIdnani`,
+/// `DenseIpm`, ... for Np = 0), see `solver_traits`.
+///
+/// \par Allocation
+/// every object (problem, condensed problem, solutions, condensing workspace, solver) is allocated once in the
+/// constructor; `solve` does not touch the heap as long as the solver's `solve` does not.
+template <int N, int Np, template <class> class Solver>
+class ConvexMpc {
+  static_assert(N >= 1, "ConvexMpc: the horizon N must be at least 1");
+  static_assert(Np >= 0 && Np <= N, "ConvexMpc: Np must be 0 (dense), 1..N-1 (partial condensing) or N (sparse)");
+  static_assert(Np == 0 || solver_traits<Solver>::accepts_ocp,
+                "ConvexMpc: Np >= 1 gives a stage-wise OcpQp, and this solver takes dense QPs only: choose Np = 0 "
+                "(full condensing) for it, or an OCP solver (RiccatiIpm, OcpAdmm) for this Np");
+  static_assert(Np != 0 || solver_traits<Solver>::accepts_dense,
+                "ConvexMpc: Np = 0 gives a dense QP, and this solver takes OcpQp only: choose 1 <= Np <= N for it, "
+                "or a dense solver (DenseIpm, DualActiveSet, GoldfarbIdnani, ProxAlm, OnlineActiveSet) for Np = 0");
+
+ public:
+  static constexpr int horizon = N;
+  static constexpr int num_blocks = Np;
+  static constexpr bool is_dense = (Np == 0);
+  static constexpr bool is_sparse = (Np == N);
+  using Builder = SrbdMpcBuilder<N>;
+  using Input = MpcInput<N>;
+  using Layout = MpcLayout<N>;
+  using Problem = OcpQp<Layout>;               ///< the sparse MPC QP
+  using ProblemSolution = OcpSolution<Layout>;
+  using Condensing = typename detail::MpcCondensing<N, Np>::type;
+  using CondensedQp = typename Condensing::Target;
+  using CondensedSolution = typename Condensing::TargetSolution;
+  using QpSolverType = Solver<CondensedQp>;
+  using Settings = typename QpSolverType::Settings;
+
+  /// Takes all memory. The weights and the model can be changed later through `builder()`.
+  explicit ConvexMpc(const SrbdParams& params = {}, const MpcWeights& weights = MpcWeights::move(),
+                     const Settings& settings = {})
+      : builder_(params, weights),
+        qp_(std::make_unique<Problem>()),
+        sol_(std::make_unique<ProblemSolution>()),
+        cond_(std::make_unique<Condensing>()) {
+    if constexpr (is_dense) {
+      constexpr auto nv = CondensedQp::kNv, neq = CondensedQp::kNeq, nin = CondensedQp::kNin;
+      cqp_ = std::make_unique<CondensedQp>(nv, neq, nin);
+      csol_ = std::make_unique<CondensedSolution>(nv, neq, nin);
+      solver_ = std::make_unique<QpSolverType>(nv, neq, nin, settings);
+    } else {
+      if constexpr (!is_sparse) {
+        cqp_ = std::make_unique<CondensedQp>();
+        csol_ = std::make_unique<CondensedSolution>();
+      }
+      solver_ = std::make_unique<QpSolverType>(settings);
+    }
+  }
+
+  /// One MPC cycle: build (matrices and vectors), condense, solve, expand. `ws` is passed to the solver, which
+  /// starts from the previous cycle's (condensed) solution when asked to.
+  SolveInfo solve(const Input& in, WarmStart ws = WarmStart::kNone) noexcept { return run(in, true, ws); }
+
+  /// As `solve`, for an input whose matrix part (yaw, contacts, footholds, weights) is the one of the last
+  /// `solve`: only x0, the reference and the bounds are rebuilt and recondensed.
+  SolveInfo solve_vectors_only(const Input& in, WarmStart ws = WarmStart::kNone) noexcept {
+    return run(in, false, ws);
+  }
+
+  /// Forces of the first step u_0 (12: FL, FR, RL, RR, world frame x, y, z each).
+  [[nodiscard]] const Vec<kSrbdNu>& first_forces() const noexcept { return sol_->template stage<0>().u; }
+  /// Predicted state x_k, k = 1..N (k = 0 is the given state).
+  [[nodiscard]] const Vec<kSrbdNx>& predicted_state(int k) const noexcept {
+    LEGQP_ASSERT(k >= 0 && k <= N, "ConvexMpc::predicted_state: k out of range");
+    const Vec<kSrbdNx>* x = nullptr;
+    for_each_stage(
+        [&](int j, const auto& s) {
+          if (j == k) x = &s.x;
+        },
+        sol_->stages);
+    return *x;
+  }
+  /// Forces of step k = 0..N-1.
+  [[nodiscard]] const Vec<kSrbdNu>& predicted_forces(int k) const noexcept {
+    LEGQP_ASSERT(k >= 0 && k < N, "ConvexMpc::predicted_forces: k out of range");
+    const Vec<kSrbdNu>* u = nullptr;
+    for_each_stage(
+        [&](int j, const auto& s) {
+          if constexpr (std::remove_cv_t<std::remove_reference_t<decltype(s)>>::nu > 0) {
+            if (j == k) u = &s.u;
+          }
+        },
+        sol_->stages);
+    return *u;
+  }
+
+  /// The sparse QP of the last cycle and its (expanded) solution: judge accuracy here, with `kkt_residual`.
+  [[nodiscard]] const Problem& problem() const noexcept { return *qp_; }
+  [[nodiscard]] const ProblemSolution& solution() const noexcept { return *sol_; }
+  /// The problem the solver saw (for Np = N, the sparse problem itself) and its solution.
+  [[nodiscard]] const CondensedQp& condensed_problem() const noexcept {
+    if constexpr (is_sparse) return *qp_; else return *cqp_;
+  }
+  [[nodiscard]] const CondensedSolution& condensed_solution() const noexcept {
+    if constexpr (is_sparse) return *sol_; else return *csol_;
+  }
+  /// Objective of the sparse problem at the expanded solution.
+  [[nodiscard]] double objective() const noexcept { return legqp::objective(*qp_, *sol_); }
+
+  [[nodiscard]] Builder& builder() noexcept { return builder_; }
+  [[nodiscard]] QpSolverType& solver() noexcept { return *solver_; }
+  [[nodiscard]] Settings& settings() noexcept { return solver_->settings(); }
+
+  /// Wall times of the last cycle's phases in microseconds.
+  [[nodiscard]] double build_us() const noexcept { return build_us_; }
+  [[nodiscard]] double condense_us() const noexcept { return condense_us_; }
+  [[nodiscard]] double solve_us() const noexcept { return solve_us_; }
+  [[nodiscard]] double expand_us() const noexcept { return expand_us_; }
+
+ private:
+  SolveInfo run(const Input& in, bool matrices, WarmStart ws) noexcept {
+    Stopwatch sw;
+    if (matrices) builder_.set_matrices(in, *qp_);
+    builder_.set_vectors(in, *qp_);
+    build_us_ = 1e6 * sw.elapsed();
+    sw.restart();
+    if constexpr (!is_sparse) {
+      if (matrices) cond_->condense_matrices(*qp_, *cqp_);
+      cond_->condense_vectors(*qp_, *cqp_);
+    }
+    condense_us_ = 1e6 * sw.elapsed();
+    sw.restart();
+    SolveInfo info;
+    if constexpr (is_sparse) {
+      info = solver_->solve(*qp_, *sol_, ws);
+    } else {
+      info = solver_->solve(*cqp_, *csol_, ws);
+    }
+    solve_us_ = 1e6 * sw.elapsed();
+    sw.restart();
+    if constexpr (!is_sparse) cond_->expand(*qp_, *csol_, *sol_);
+    expand_us_ = 1e6 * sw.elapsed();
+    return info;
+  }
+
+  Builder builder_;
+  std::unique_ptr<Problem> qp_;
+  std::unique_ptr<ProblemSolution> sol_;
+  std::unique_ptr<Condensing> cond_;
+  std::unique_ptr<CondensedQp> cqp_;
+  std::unique_ptr<CondensedSolution> csol_;
+  std::unique_ptr<QpSolverType> solver_;
+  double build_us_ = 0.0, condense_us_ = 0.0, solve_us_ = 0.0, expand_us_ = 0.0;
+};
+
+}  // namespace legqp
