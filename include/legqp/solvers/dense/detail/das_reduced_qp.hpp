@@ -73,16 +73,8 @@ class DasReducedQp {
   using Qp = DenseQp<NV, NEQ, NIN>;
   static constexpr int kMaxRows = das_add(das_add(NEQ, NIN), NV);
 
-  DasReducedQp(int nv, int neq, int nin) : nv_(nv), neq_(neq), nin_(nin) {
-    allocate(H, nv, nv);
-    allocate(g, nv);
-    allocate(A, neq, nv);
-    allocate(b, neq);
-    allocate(C, nin, nv);
-    allocate(lg, nin);
-    allocate(ug, nin);
-    allocate(lb, nv);
-    allocate(ub, nv);
+  // The reduced data is a DenseQp of the full sizes whose leading nf variables are used.
+  DasReducedQp(int nv, int neq, int nin) : qr_(nv, neq, nin), nv_(nv), neq_(neq), nin_(nin) {
     allocate(xfull, nv);
     allocate(inv_norm_eq_, neq);
     allocate(inv_norm_in_, nin);
@@ -381,14 +373,23 @@ class DasReducedQp {
     return r < 0 ? -1 : neq_ + nin_ + r;
   }
 
-  BigMat<NV, NV> H;    ///< H restricted to free variables (leading nf x nf block)
-  BigVec<NV> g;        ///< g + H_{free,fixed} x_fixed
-  BigMat<NEQ, NV> A;   ///< A restricted to free columns
-  BigVec<NEQ> b;
-  BigMat<NIN, NV> C;
-  BigVec<NIN> lg, ug;  ///< shifted by the fixed variables; absent sides are +-inf
-  BigVec<NV> lb, ub;   ///< bounds of the free variables (leading nf)
-  BigVec<NV> xfull;    ///< fixed values at fixed positions, 0 elsewhere
+  DasReducedQp(const DasReducedQp&) = delete;
+  DasReducedQp& operator=(const DasReducedQp&) = delete;
+
+ private:
+  Qp qr_;  // storage of the reduced problem (declared before the references below)
+
+ public:
+  BigMat<NV, NV>& H = qr_.H;    ///< H restricted to free variables (leading nf x nf block)
+  BigVec<NV>& g = qr_.g;        ///< g + H_{free,fixed} x_fixed
+  BigMat<NEQ, NV>& A = qr_.A;   ///< A restricted to free columns
+  BigVec<NEQ>& b = qr_.b;
+  BigMat<NIN, NV>& C = qr_.C;
+  BigVec<NIN>& lg = qr_.lg;     ///< shifted by the fixed variables; absent sides are +-inf
+  BigVec<NIN>& ug = qr_.ug;
+  BigVec<NV>& lb = qr_.lb;      ///< bounds of the free variables (leading nf)
+  BigVec<NV>& ub = qr_.ub;
+  BigVec<NV> xfull;             ///< fixed values at fixed positions, 0 elsewhere
 
  private:
   int nv_, neq_, nin_, nf_ = 0;
