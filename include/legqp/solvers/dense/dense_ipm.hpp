@@ -121,70 +121,7 @@ class DenseIpm {
     }
     reg_ = std::max(settings_.reg_prim, psd_reg_);
 
-    double mu = compute_residuals(qp, true);
-    int it = 0;
-    Status st = Status::kMaxIterations;
-    double alpha_p = 1.0, alpha_d = 1.0;
-    while (true) {
-      if (!iterate_finite()) {
-        st = Status::kNumericalFailure;
-        break;
-      }
-      if (converged(mu)) {
-        st = Status::kSolved;
-        break;
-      }
-      if (it >= settings_.max_iter) {
-        st = Status::kMaxIterations;
-        break;
-      }
-      if (alpha_p < settings_.alpha_min || alpha_d < settings_.alpha_min) {
-        st = Status::kNumericalFailure;
-        break;
-      }
-      if (clock.exceeded(settings_.time_budget_s)) {
-        st = Status::kTimeLimit;
-        break;
-      }
-      detail::CholResult fr = factorize(qp, true);
-      ++info.factorizations;
-      for (int retry = 0; (fr != detail::CholResult::kOk || !schur_ok_) && retry < 5; ++retry) {
-        reg_ = std::max(reg_ * 100.0, 1e-10);
-        fr = factorize(qp, true);
-        ++info.factorizations;
-      }
-      if (fr != detail::CholResult::kOk || !schur_ok_) {
-        st = Status::kNumericalFailure;
-        break;
-      }
-      set_comp_rhs(0.0, false);
-      solve_newton(true);
-      double ap = 1.0, ad = 1.0;
-      step_lengths(ap, ad);
-      const double mu_aff = trial_mu(ap, ad);
-      const double target = std::max(detail::mehrotra_sigma(mu_aff, mu) * mu, detail::kIpmFloor);
-      corr_ = dt_.cwiseProduct(dlam_);
-      set_comp_rhs(target, true);
-      solve_newton(true);
-      step_lengths(ap, ad);
-      if (settings_.cond_pred_corr && trial_mu(ap, ad) > 2.0 * mu_aff) {
-        set_comp_rhs(target, false);
-        solve_newton(true);
-        step_lengths(ap, ad);
-      }
-      alpha_p = detail::damp_step(ap);
-      alpha_d = detail::damp_step(ad);
-      if (!settings_.split_step) alpha_p = alpha_d = std::min(alpha_p, alpha_d);
-      x_ += alpha_p * dx_;
-      for (int i = 0; i < 2 * nh_; ++i)
-        if (mask_[i] != 0.0) t_[i] = std::max(t_[i] + alpha_p * dt_[i], detail::kIpmFloor);
-      y_ += alpha_d * dy_;
-      for (int i = 0; i < 2 * nh_; ++i)
-        if (mask_[i] != 0.0) lam_[i] = std::max(lam_[i] + alpha_d * dlam_[i], detail::kIpmFloor);
-      ++it;
-      mu = compute_residuals(qp, true);
-    }
-    info.iterations = it;
+    Status st = detail::mehrotra_loop(*this, settings_, clock, info);
     write_solution(qp, sol);
     info.objective = objective(qp, sol.x);
     compute_kkt(qp, sol, info);
@@ -196,6 +133,30 @@ class DenseIpm {
   }
 
  private:
+  template <class E>
+  friend Status detail::mehrotra_loop(E&, const IpmSettings&, const Stopwatch&, SolveInfo&) noexcept;
+
+  // ---- the pieces the shared Mehrotra loop calls ---------------------------------------------------
+  double ipm_residuals() noexcept { return compute_residuals(*qp_, true); }
+  bool ipm_converged(double mu) const noexcept { return converged(mu); }
+  bool ipm_finite() const noexcept { return iterate_finite(); }
+  bool ipm_factorize() noexcept { return factorize(*qp_, true) == detail::CholResult::kOk && schur_ok_; }
+  void ipm_raise_reg() noexcept { reg_ = std::max(reg_ * 100.0, 1e-10); }
+  void ipm_comp_rhs(double target, bool second_order) noexcept { set_comp_rhs(target, second_order); }
+  void ipm_newton() noexcept { solve_newton(true); }
+  void ipm_step_lengths(double& ap, double& ad) const noexcept { step_lengths(ap, ad); }
+  double ipm_trial_mu(double ap, double ad) const noexcept { return trial_mu(ap, ad); }
+  void ipm_store_corr() noexcept { corr_ = dt_.cwiseProduct(dlam_); }
+  void ipm_update(double ap, double ad) noexcept {
+    x_ += ap * dx_;
+    y_ += ad * dy_;
+    for (int i = 0; i < 2 * nh_; ++i) {
+      if (mask_[i] == 0.0) continue;
+      t_[i] = std::max(t_[i] + ap * dt_[i], detail::kIpmFloor);
+      lam_[i] = std::max(lam_[i] + ad * dlam_[i], detail::kIpmFloor);
+    }
+  }
+
   static constexpr int NH = (NV == Dynamic || NIN == Dynamic) ? Dynamic : NV + NIN;
   static constexpr int NC = NH == Dynamic ? Dynamic : 2 * NH;
 

@@ -12,7 +12,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "legqp/core/status.hpp"
 #include "legqp/core/storage.hpp"
+#include "legqp/core/timer.hpp"
+#include "legqp/solvers/ipm_settings.hpp"
 
 namespace legqp::detail {
 
@@ -143,5 +146,75 @@ inline double mehrotra_sigma(double mu_aff, double mu) noexcept {
 
 /// Smallest value a slack or multiplier keeps after an update (HPIPM lam_min / t_min).
 inline constexpr double kIpmFloor = 1e-16;
+
+/// \brief The Mehrotra predictor-corrector iteration shared by the IPM solvers (HPIPM's delta form with the
+/// conditional corrector and its step rule). `E` supplies the structure-specific pieces:
+/// `ipm_residuals()` (returns mu), `ipm_converged(mu)`, `ipm_finite()`, `ipm_factorize()`, `ipm_raise_reg()`,
+/// `ipm_comp_rhs(target, second_order)`, `ipm_newton()`, `ipm_step_lengths(ap, ad)`, `ipm_trial_mu(ap, ad)`,
+/// `ipm_store_corr()`, `ipm_update(ap, ad)`. Returns the exit status; counts iterations and factorisations.
+template <class E>
+Status mehrotra_loop(E& e, const IpmSettings& s, const Stopwatch& clock, SolveInfo& info) noexcept {
+  double mu = e.ipm_residuals();
+  double alpha_p = 1.0, alpha_d = 1.0;
+  int it = 0;
+  Status st = Status::kMaxIterations;
+  while (true) {
+    if (!e.ipm_finite()) {
+      st = Status::kNumericalFailure;
+      break;
+    }
+    if (e.ipm_converged(mu)) {
+      st = Status::kSolved;
+      break;
+    }
+    if (it >= s.max_iter) break;
+    if (alpha_p < s.alpha_min || alpha_d < s.alpha_min) {
+      st = Status::kNumericalFailure;
+      break;
+    }
+    if (clock.exceeded(s.time_budget_s)) {
+      st = Status::kTimeLimit;
+      break;
+    }
+    // Factorise with the barrier terms; a breakdown is retried with a growing regularisation.
+    bool ok = e.ipm_factorize();
+    ++info.factorizations;
+    for (int retry = 0; !ok && retry < 5; ++retry) {
+      e.ipm_raise_reg();
+      ok = e.ipm_factorize();
+      ++info.factorizations;
+    }
+    if (!ok) {
+      st = Status::kNumericalFailure;
+      break;
+    }
+    // Predictor (affine scaling).
+    e.ipm_comp_rhs(0.0, false);
+    e.ipm_newton();
+    double ap = 1.0, ad = 1.0;
+    e.ipm_step_lengths(ap, ad);
+    const double mu_aff = e.ipm_trial_mu(ap, ad);
+    const double target = std::max(mehrotra_sigma(mu_aff, mu) * mu, kIpmFloor);
+    // Corrector: second-order term of the affine step plus centring; without the second-order term when
+    // it makes the step worse (conditional corrector).
+    e.ipm_store_corr();
+    e.ipm_comp_rhs(target, true);
+    e.ipm_newton();
+    e.ipm_step_lengths(ap, ad);
+    if (s.cond_pred_corr && e.ipm_trial_mu(ap, ad) > 2.0 * mu_aff) {
+      e.ipm_comp_rhs(target, false);
+      e.ipm_newton();
+      e.ipm_step_lengths(ap, ad);
+    }
+    alpha_p = damp_step(ap);
+    alpha_d = damp_step(ad);
+    if (!s.split_step) alpha_p = alpha_d = std::min(alpha_p, alpha_d);
+    e.ipm_update(alpha_p, alpha_d);
+    ++it;
+    mu = e.ipm_residuals();
+  }
+  info.iterations = it;
+  return st;
+}
 
 }  // namespace legqp::detail

@@ -64,10 +64,13 @@ struct RiccatiIpmStage {
   Vec<nc> dt = Vec<nc>::Zero();
   Vec<nc> dlam = Vec<nc>::Zero();
   Vec<nc> corr = Vec<nc>::Zero();
-  // factorisation: L L' = R + B'PB (+ barrier), W = L^{-1}(S + B'PA), P, p the cost-to-go of this stage
+  // Factorisation on the free inputs only (leading nfree rows/columns): L L' = R + B'PB (+ barrier),
+  // Wt = (S + B'PA)' L^{-T}, and P, p the cost-to-go of this stage.
+  std::array<int, nu> free_idx{};
+  int nfree = 0;
   Vec<nh> gam_h = Vec<nh>::Zero();  // lam/t summed over both sides of each row
   Mat<nu, nu> L = Mat<nu, nu>::Zero();
-  Mat<nu, nx> W = Mat<nu, nx>::Zero();
+  Mat<nx, nu> Wt = Mat<nx, nu>::Zero();
   Mat<nx, nx> P = Mat<nx, nx>::Zero();
   Vec<nx> p = Vec<nx>::Zero();
   Vec<nu> w = Vec<nu>::Zero();
@@ -194,71 +197,8 @@ class RiccatiIpm {
     }
     reg_ = settings_.reg_prim;
 
-    const bool abs_form = settings_.abs_form;
-    double mu = compute_residuals(qp, true);
-    int it = 0;
-    Status st = Status::kMaxIterations;
-    double alpha_p = 1.0, alpha_d = 1.0;
-    while (true) {
-      if (!all_finite_iterate()) {
-        st = Status::kNumericalFailure;
-        break;
-      }
-      if (converged(mu, abs_form)) {
-        st = Status::kSolved;
-        break;
-      }
-      if (it >= settings_.max_iter) {
-        st = Status::kMaxIterations;
-        break;
-      }
-      if (alpha_p < settings_.alpha_min || alpha_d < settings_.alpha_min) {
-        st = Status::kNumericalFailure;
-        break;
-      }
-      if (clock.exceeded(settings_.time_budget_s)) {
-        st = Status::kTimeLimit;
-        break;
-      }
-      // Factorise with the barrier terms; a breakdown is retried with a growing regularisation.
-      detail::CholResult fr = factorize(qp, true);
-      ++info.factorizations;
-      for (int retry = 0; fr != detail::CholResult::kOk && retry < 4; ++retry) {
-        reg_ = std::max(reg_ * 100.0, 1e-10);
-        fr = factorize(qp, true);
-        ++info.factorizations;
-      }
-      if (fr != detail::CholResult::kOk) {
-        st = Status::kNumericalFailure;
-        break;
-      }
-      // Predictor (affine scaling).
-      set_comp_rhs(0.0, false);
-      solve_newton(qp, true);
-      double ap = 1.0, ad = 1.0;
-      step_lengths(ap, ad);
-      const double mu_aff = trial_mu(ap, ad);
-      const double sigma = detail::mehrotra_sigma(mu_aff, mu);
-      const double target = std::max(sigma * mu, detail::kIpmFloor);
-      // Corrector: second-order term of the affine step plus centring.
-      store_corr();
-      set_comp_rhs(target, true);
-      solve_newton(qp, true);
-      step_lengths(ap, ad);
-      if (settings_.cond_pred_corr && trial_mu(ap, ad) > 2.0 * mu_aff) {
-        set_comp_rhs(target, false);
-        solve_newton(qp, true);
-        step_lengths(ap, ad);
-      }
-      alpha_p = detail::damp_step(ap);
-      alpha_d = detail::damp_step(ad);
-      if (!settings_.split_step) alpha_p = alpha_d = std::min(alpha_p, alpha_d);
-      apply_primal_step(alpha_p);
-      apply_dual_step(alpha_d);
-      ++it;
-      mu = compute_residuals(qp, true);
-    }
-    info.iterations = it;
+    qp_ = &qp;
+    Status st = detail::mehrotra_loop(*this, settings_, clock, info);
     write_solution(qp, sol);
     info.objective = objective(qp, sol);
     const KktResidual res = kkt_residual(qp, sol);
@@ -275,6 +215,24 @@ class RiccatiIpm {
 
  private:
   using Work = StageArray<Layout, detail::RiccatiIpmStage>;
+  template <class E>
+  friend Status detail::mehrotra_loop(E&, const IpmSettings&, const Stopwatch&, SolveInfo&) noexcept;
+
+  // ---- the pieces the shared Mehrotra loop calls ---------------------------------------------------
+  double ipm_residuals() noexcept { return compute_residuals(*qp_, true); }
+  bool ipm_converged(double mu) const noexcept { return converged(mu, settings_.abs_form); }
+  bool ipm_finite() noexcept { return all_finite_iterate(); }
+  bool ipm_factorize() noexcept { return factorize(*qp_, true) == detail::CholResult::kOk; }
+  void ipm_raise_reg() noexcept { reg_ = std::max(reg_ * 100.0, 1e-10); }
+  void ipm_comp_rhs(double target, bool second_order) noexcept { set_comp_rhs(target, second_order); }
+  void ipm_newton() noexcept { solve_newton(*qp_, true); }
+  void ipm_step_lengths(double& ap, double& ad) noexcept { step_lengths(ap, ad); }
+  double ipm_trial_mu(double ap, double ad) noexcept { return trial_mu(ap, ad); }
+  void ipm_store_corr() noexcept { store_corr(); }
+  void ipm_update(double ap, double ad) noexcept {
+    apply_primal_step(ap);
+    apply_dual_step(ad);
+  }
 
   // ---- structure analysis ---------------------------------------------------------------------
   // Marks constraint sides, fixed inputs and rows fixed by them; false when fixed data contradict a bound.
@@ -334,6 +292,9 @@ class RiccatiIpm {
               w.mask[nh + i] = finite_upper(up) ? 1.0 : 0.0;
             }
           }
+          w.nfree = 0;
+          for (int j = 0; j < nu; ++j)
+            if (w.fixed[j] == 0.0) w.free_idx[w.nfree++] = j;
           for (int g = 0; g < ng; ++g) {
             w.d_count[g] = 0;
             for (int j = 0; j < nu; ++j)
@@ -579,17 +540,6 @@ class RiccatiIpm {
     }
   }
 
-  template <class Wk, class MR, class MS>
-  static void decouple_fixed(const Wk& w, MR& Rk, MS& Sk) noexcept {
-    for (int j = 0; j < Wk::nu; ++j) {
-      if (w.fixed[j] == 0.0) continue;
-      Rk.row(j).setZero();
-      Rk.col(j).setZero();
-      Rk(j, j) = 1.0;
-      Sk.row(j).setZero();
-    }
-  }
-
   // Backward Riccati factorisation (classical form: Cholesky of the reduced input Hessian only).
   detail::CholResult factorize(const Problem& qp, bool barrier) noexcept {
     detail::CholResult result = detail::CholResult::kOk;
@@ -614,12 +564,16 @@ class RiccatiIpm {
           Mat<nu, nx> Sk;
           Mat<nx, nx> Qk;
           barrier_blocks(st, w, barrier, Rk, Sk, Qk);
-          Mat<nu, nxn> BtP;
-          detail::gemm_set(BtP, st.B.transpose(), wn.P);
-          detail::gemm_add(Rk, BtP, st.B);
-          decouple_fixed(w, Rk, Sk);
-          w.L = Rk;
-          const detail::CholResult r = detail::cholesky_lower(w.L, nu);
+          // Only the free inputs enter the recursion: the fixed ones are eliminated exactly.
+          const int nf = w.nfree;
+          Mat<nxn, nu> PB;  // column a: P_{k+1} B e_{free a}
+          for (int a = 0; a < nf; ++a) PB.col(a).noalias() = wn.P.lazyProduct(st.B.col(w.free_idx[a]));
+          Mat<nu, nu> Rc;
+          for (int a = 0; a < nf; ++a)
+            for (int b = 0; b <= a; ++b)
+              Rc(a, b) = Rk(w.free_idx[a], w.free_idx[b]) + PB.col(a).dot(st.B.col(w.free_idx[b]));
+          w.L = Rc;
+          const detail::CholResult r = detail::cholesky_lower(w.L, nf);
           if (r == detail::CholResult::kIndefinite) {
             result = r;
             return;
@@ -628,23 +582,27 @@ class RiccatiIpm {
             // Singular to working precision: continue on a regularised copy (the probe classifies every stage;
             // the IPM retries with a larger regularisation).
             result = detail::CholResult::kSingular;
-            w.L = Rk;
-            w.L.diagonal().array() += 1e-8 * (1.0 + Rk.diagonal().cwiseAbs().maxCoeff());
-            if (detail::cholesky_lower(w.L, nu) != detail::CholResult::kOk) {
+            w.L = Rc;
+            double dmax = 1.0;
+            for (int a = 0; a < nf; ++a) dmax = std::max(dmax, std::abs(Rc(a, a)));
+            for (int a = 0; a < nf; ++a) w.L(a, a) += 1e-8 * dmax;
+            if (detail::cholesky_lower(w.L, nf) != detail::CholResult::kOk) {
               result = detail::CholResult::kIndefinite;
               return;
             }
           }
           if constexpr (nx > 0) {
-            detail::gemm_add(Sk, BtP, st.A);
-            decouple_fixed(w, Rk, Sk);
-            w.W = Sk;
-            detail::solve_lower(w.L, w.W);
+            for (int a = 0; a < nf; ++a) {
+              w.Wt.col(a) = Sk.row(w.free_idx[a]).transpose();
+              w.Wt.col(a).noalias() += st.A.transpose().lazyProduct(PB.col(a));
+              for (int b = 0; b < a; ++b) w.Wt.col(a) -= w.L(a, b) * w.Wt.col(b);
+              w.Wt.col(a) *= 1.0 / w.L(a, a);
+            }
             Mat<nx, nxn> AtP;
             detail::gemm_set(AtP, st.A.transpose(), wn.P);
             w.P = Qk;
             detail::gemm_add(w.P, AtP, st.A);
-            detail::gemm_sub(w.P, w.W.transpose(), w.W);
+            for (int a = 0; a < nf; ++a) w.P.noalias() -= w.Wt.col(a) * w.Wt.col(a).transpose();
           }
         },
         qp.stages, work_);
@@ -707,15 +665,13 @@ class RiccatiIpm {
           reduced_gradient(st, w, barrier, gu, gx);
           Vec<nxn> pc = wn.p;
           detail::gemm_add(pc, wn.P, w.rb);
-          w.w = gu;
-          detail::gemm_add(w.w, st.B.transpose(), pc);
-          for (int j = 0; j < nu; ++j)
-            if (w.fixed[j] != 0.0) w.w[j] = 0.0;
-          detail::solve_lower(w.L, w.w);
+          const int nf = w.nfree;
+          for (int a = 0; a < nf; ++a) w.w[a] = gu[w.free_idx[a]] + st.B.col(w.free_idx[a]).dot(pc);
+          detail::solve_lower(w.L, w.w, nf);
           if constexpr (nx > 0) {
             w.p = gx;
             detail::gemm_add(w.p, st.A.transpose(), pc);
-            detail::gemm_sub(w.p, w.W.transpose(), w.w);
+            for (int a = 0; a < nf; ++a) w.p -= w.w[a] * w.Wt.col(a);
           }
         },
         qp.stages, work_);
@@ -727,10 +683,16 @@ class RiccatiIpm {
           auto& wn = const_cast<detail::Bare<decltype(wn0)>&>(wn0);
           (void)stn;
           if (k == 0) w.dx.setZero();
-          w.du = w.w;
-          detail::gemm_add(w.du, w.W, w.dx);
-          detail::solve_lower_transpose(w.L, w.du);
-          w.du = -w.du;
+          const int nf = w.nfree;
+          using Wk = detail::Bare<decltype(w)>;
+          Vec<Wk::nu> c;
+          for (int a = 0; a < nf; ++a) {
+            c[a] = w.w[a];
+            if constexpr (Wk::nx > 0) c[a] += w.Wt.col(a).dot(w.dx);
+          }
+          detail::solve_lower_transpose(w.L, c, nf);
+          w.du.setZero();
+          for (int a = 0; a < nf; ++a) w.du[w.free_idx[a]] = -c[a];
           wn.dx = w.rb;
           detail::gemm_add(wn.dx, st.A, w.dx);
           detail::gemm_add(wn.dx, st.B, w.du);
@@ -881,6 +843,7 @@ class RiccatiIpm {
   }
 
   IpmSettings settings_;
+  const Problem* qp_ = nullptr;
   Work work_;
   int num_sides_ = 0;
   double reg_ = 0.0;
