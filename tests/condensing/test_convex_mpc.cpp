@@ -1,0 +1,81 @@
+// ConvexMpc<N, Np, Solver>: the same MPC cycle through the sparse, partially condensed and dense paths gives the
+// same optimum, a KKT point of the sparse problem, consistent accessors, a vector-only path equal to the full one,
+// and no heap allocation per cycle. (The refusal of a wrong solver is the compile-fail test in extra.cmake.)
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "../mpc/mpc_test_inputs.hpp"
+#include "alloc_counter.hpp"
+#include "legqp/mpc/convex_mpc.hpp"
+#include "legqp/solvers/dense/dual_active_set.hpp"
+#include "legqp/solvers/ocp/riccati_ipm.hpp"
+
+namespace {
+
+using legqp::ConvexMpc;
+using legqp::DualActiveSet;
+using legqp::RiccatiIpm;
+
+template <class Mpc>
+std::unique_ptr<Mpc> make_mpc() {
+  if constexpr (Mpc::is_dense) {
+    return std::make_unique<Mpc>();
+  } else {
+    return std::make_unique<Mpc>(legqp::SrbdParams{}, legqp::MpcWeights::move(),
+                                 legqp::IpmSettings::for_mode(legqp::IpmMode::kBalance));
+  }
+}
+
+template <class Mpc>
+void check_cycle(const legqp::MpcInput<10>& in, double f_sparse, const legqp::Vec<12>& u0_sparse) {
+  SCOPED_TRACE(testing::Message() << "Np=" << Mpc::num_blocks);
+  auto mpc = make_mpc<Mpc>();
+  const legqp::SolveInfo info = mpc->solve(in);
+  ASSERT_EQ(info.status, legqp::Status::kSolved);
+  const double f = mpc->objective();
+  EXPECT_NEAR(f, f_sparse, 1e-8 * std::abs(f_sparse));
+  const auto res = legqp::kkt_residual(mpc->problem(), mpc->solution());
+  EXPECT_LE(res.max(), 1e-8);
+  EXPECT_LT((mpc->first_forces() - u0_sparse).template lpNorm<Eigen::Infinity>(), 1e-4);
+  EXPECT_EQ(mpc->first_forces(), mpc->solution().template stage<0>().u);
+  EXPECT_EQ(mpc->predicted_state(10), mpc->solution().stages.terminal().x);
+  EXPECT_EQ(mpc->predicted_state(3), mpc->solution().template stage<3>().x);
+  EXPECT_EQ(mpc->predicted_forces(9), mpc->solution().template stage<9>().u);
+  EXPECT_GE(mpc->condense_us(), 0.0);
+  EXPECT_GE(mpc->expand_us(), 0.0);
+
+  // A new state only: the vector-only cycle equals a full cycle of a fresh controller.
+  legqp::MpcInput<10> moved = in;
+  moved.x0[9] += 0.05;
+  moved.x0[3] -= 0.01;
+  ASSERT_EQ(mpc->solve_vectors_only(moved).status, legqp::Status::kSolved);
+  auto fresh = make_mpc<Mpc>();
+  ASSERT_EQ(fresh->solve(moved).status, legqp::Status::kSolved);
+  EXPECT_NEAR(mpc->objective(), fresh->objective(), 1e-10 * std::abs(fresh->objective()));
+  EXPECT_LT((mpc->first_forces() - fresh->first_forces()).template lpNorm<Eigen::Infinity>(), 1e-8);
+
+  // No heap allocation per cycle (build + condense + solve + expand).
+  legqp::test::AllocationWindow w;
+  for (int rep = 0; rep < 3; ++rep) {
+    (void)mpc->solve(in);
+    (void)mpc->solve_vectors_only(moved);
+  }
+  EXPECT_EQ(w.count(), 0u);
+}
+
+TEST(ConvexMpc, SparsePartialAndDensePathsAgree) {
+  const auto in = legqp::test::random_trot_input<10>(7, 0.03);
+  auto sparse = make_mpc<ConvexMpc<10, 10, RiccatiIpm>>();
+  ASSERT_EQ(sparse->solve(in).status, legqp::Status::kSolved);
+  const double f = sparse->objective();
+  const legqp::Vec<12> u0 = sparse->first_forces();
+  static_assert(std::is_same_v<ConvexMpc<10, 10, RiccatiIpm>::CondensedQp, legqp::OcpQp<legqp::MpcLayout<10>>>);
+  static_assert(std::is_same_v<ConvexMpc<10, 0, DualActiveSet>::CondensedQp, legqp::DenseQp<120, 0, 160>>);
+  check_cycle<ConvexMpc<10, 10, RiccatiIpm>>(in, f, u0);
+  check_cycle<ConvexMpc<10, 4, RiccatiIpm>>(in, f, u0);
+  check_cycle<ConvexMpc<10, 0, DualActiveSet>>(in, f, u0);
+}
+
+}  // namespace
