@@ -170,8 +170,10 @@ void agree_on_random(int n, int neq, int nin, unsigned seed, int count) {
     legqp::DenseIpm<Qp> ipm(n, neq, nin, legqp::IpmSettings::for_mode(legqp::IpmMode::kBalance));
     Sol c(n, neq, nin);
     ASSERT_EQ(ipm.solve(*qp, c).status, Status::kSolved);
-    // The IPM stops at its own tolerances (balance: 1e-6 stationarity, 1e-8 feasibility).
-    EXPECT_LE((c.x - b.x).template lpNorm<Eigen::Infinity>(), 1e-6);
+    // The IPM stops at its own tolerances (balance: 1e-6 stationarity, 1e-8 feasibility): compare at that level.
+    EXPECT_LE((c.x - b.x).template lpNorm<Eigen::Infinity>(), 1e-5);
+    const double fb = legqp::objective(*qp, b.x);
+    EXPECT_LE(std::abs(legqp::objective(*qp, c.x) - fb), 1e-6 * std::max(1.0, std::abs(fb)));
 #endif
   }
 }
@@ -180,6 +182,33 @@ void agree_on_random(int n, int neq, int nin, unsigned seed, int count) {
 TEST(AlmOasAgreement, RandomFixedSize) { agree_on_random<12, 3, 8>(12, 3, 8, 11, 30); }
 TEST(AlmOasAgreement, RandomDynamicSize) {
   agree_on_random<legqp::Dynamic, legqp::Dynamic, legqp::Dynamic>(40, 10, 30, 12, 10);
+}
+
+// Degenerate problems (tight, repeated and equal-sided rows, fixed variables, dependent equalities, semidefinite H):
+// both presets of OnlineActiveSet (the default one regularised) agree with ProxAlm in objective and KKT residual.
+TEST(AlmOasAgreement, RandomDegenerate) {
+  std::mt19937 rng(21);
+  using Qp = legqp::io::DynamicDenseQp;
+  auto s_def = OasSettings::defaults();
+  s_def.enable_regularisation = true;
+  s_def.num_regularisation_steps = 1;
+  for (int t = 0; t < 60; ++t) {
+    SCOPED_TRACE(t);
+    const int n = 2 + static_cast<int>(rng() % 14), neq = static_cast<int>(rng() % (n / 2 + 1)),
+              nin = static_cast<int>(rng() % (2 * n));
+    Qp qp(n, neq, nin);
+    legqp::test::random_degenerate_qp(qp, rng, t);
+    DynSol a(n, neq, nin), b(n, neq, nin);
+    legqp::ProxAlm<Qp> alm(n, neq, nin, legqp::test::tight_alm(1e-10));
+    ASSERT_EQ(alm.solve(qp, a).status, Status::kSolved);
+    const double fa = legqp::objective(qp, a.x);
+    for (const auto& s : {s_def, OasSettings::mpc()}) {
+      legqp::OnlineActiveSet<Qp> oas(n, neq, nin, s);
+      ASSERT_EQ(oas.solve(qp, b).status, Status::kSolved);
+      EXPECT_LE(legqp::kkt_residual(qp, b).max(), 1e-6);
+      EXPECT_LE(std::abs(legqp::objective(qp, b.x) - fa), 1e-6 * std::max(1.0, std::abs(fa)));
+    }
+  }
 }
 
 namespace {

@@ -29,7 +29,10 @@
 /// re-solves that remove the bias; without it the solve ends `kNotConvex`.
 /// Unbounded problems: infinite bound sides are replaced by far bounds (+-1e6, grown x1e3 while active,
 /// `enable_far_bounds`); a far bound still active at `max_far_bounds` gives `kDualInfeasible`.
-/// Not implemented from qpOASES: ramping, flipping bounds, full LI tests; both presets behave as with those off.
+/// Degenerate points: ramping of the cold-start auxiliary QP (`enable_ramping`), and a restart from a ramped auxiliary
+/// QP after a run of zero-length steps. A path ending at a point that violates the real constraints is retried cold,
+/// then reported `kNumericalFailure`.
+/// Not implemented from qpOASES: flipping bounds, full LI tests; the presets behave as with those off.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -61,6 +64,9 @@ struct OnlineActiveSetSettings {
   double eps_den = 1e3 * kEps;            ///< ratio-test denominator tolerance (qpOASES epsDen 1e3 EPS)
   double eps_li_tests = 1e5 * kEps;       ///< linear-independence test (qpOASES epsLITests 1e5 EPS)
   double eps_nzc_tests = 3e3 * kEps;      ///< nonzero-curvature test (qpOASES epsNZCTests 3e3 EPS)
+  bool enable_ramping = true;             ///< strictly complementary auxiliary QP at a cold start (qpOASES TRUE; MPC FALSE)
+  double initial_ramping = 0.5;           ///< (qpOASES initialRamping 0.5)
+  double final_ramping = 1.0;             ///< (qpOASES finalRamping 1.0)
   bool enable_far_bounds = true;          ///< far bounds for infinite sides (qpOASES enableFarBounds TRUE)
   double initial_far_bounds = 1e6;        ///< (qpOASES initialFarBounds 1e6)
   double grow_far_bounds = 1e3;           ///< (qpOASES growFarBounds 1e3)
@@ -78,12 +84,13 @@ struct OnlineActiveSetSettings {
 
   /// qpOASES's default option set.
   static OnlineActiveSetSettings defaults() noexcept { return {}; }
-  /// qpOASES's MPC option set (setToMPC = setToFast): regularisation on, drift correction and refinement off,
-  /// looser termination, bounds start inactive. (Ramping, flipping bounds and NZC tests, which it switches off,
-  /// are not implemented here.)
+  /// qpOASES's MPC option set (setToMPC = setToFast): ramping off, regularisation on, drift correction and
+  /// refinement off, looser termination, bounds start inactive. (Flipping bounds and NZC tests, which it switches
+  /// off, are not implemented here.)
   static OnlineActiveSetSettings mpc() noexcept {
     OnlineActiveSetSettings s;
     s.termination_tolerance = 1e9 * kEps;
+    s.enable_ramping = false;
     s.enable_regularisation = true;
     s.num_regularisation_steps = 1;
     s.enable_drift_correction = 0;
@@ -151,6 +158,7 @@ class OnlineActiveSet {
     SolveInfo info;
     info_ = &info;
     iter_ = 0;
+    zero_steps_ = 0;
     max_iter_ = settings_.max_iter > 0 ? settings_.max_iter : 5 * (n_ + neq_ + nin_);
     if (qp.nv() != n_ || qp.neq() != neq_ || qp.nin() != nin_ || sol.x.size() != n_ || sol.y.size() != neq_ ||
         sol.lam_lg.size() != nin_ || validate(qp) != Status::kSolved) {
@@ -181,6 +189,13 @@ class OnlineActiveSet {
     }
     hot_ = false;
     if (st == Status::kSolved) st = homotopy_with_safeguards(qp);
+    // Safeguard: a path that ends at a point violating the real constraints (seen after starts from a given point
+    // on nearly infeasible data) is not a solution; retry once from a cold start, then report the failure.
+    if (st == Status::kSolved && !primal_feasible(qp)) {
+      st = start_cold(qp);
+      if (st == Status::kSolved) st = homotopy_with_safeguards(qp);
+      if (st == Status::kSolved && !primal_feasible(qp)) st = Status::kNumericalFailure;
+    }
     return finish(qp, sol, st, true);
   }
 
@@ -518,8 +533,21 @@ class OnlineActiveSet {
   }
 
   // ---------------------------------------------------------------- starts
-  // Auxiliary QP around (x_, lam_, W): gradient and bounds constructed so that this point is optimal.
-  void make_auxiliary_data() noexcept {
+  // Auxiliary QP around (x_, lam_, W): gradient and bounds constructed so that this point is optimal. With `ramp`
+  // (qpOASES's ramping) the point is made strictly complementary: active multipliers and inactive slacks at least
+  // a ramp value growing from initial_ramping to final_ramping over the items, so the path does not start degenerate.
+  void make_auxiliary_data(bool ramp) noexcept {
+    auto ramp_of = [&](int i) {
+      return settings_.initial_ramping +
+             (settings_.final_ramping - settings_.initial_ramping) * double(i) / double(std::max(1, m_ - 1));
+    };
+    if (ramp) {
+      for (int j = 0; j < k_; ++j) {
+        const int i = ws_[j];
+        if (st_[i] == kUpper) lam_[j] = std::max(lam_[j], ramp_of(i));
+        if (st_[i] == kLower) lam_[j] = std::min(lam_[j], -ramp_of(i));
+      }
+    }
     hmul(x_, gc_);
     gc_ = -gc_;
     for (int j = 0; j < k_; ++j) raxpy(ws_[j], -lam_[j], gc_);
@@ -537,8 +565,9 @@ class OnlineActiveSet {
       } else if (eqtype_[i]) {
         lc_[i] = uc_[i] = v;  // a dependent equality left out of W: it moves with the data
       } else {
-        lc_[i] = std::min(lt_[i], v);
-        uc_[i] = std::max(ut_[i], v);
+        const double r = ramp ? ramp_of(i) : 0.0;
+        lc_[i] = std::min(lt_[i], v - r);
+        uc_[i] = std::max(ut_[i], v + r);
       }
     }
   }
@@ -569,7 +598,7 @@ class OnlineActiveSet {
     }
     const Status st = build(count);
     if (st != Status::kSolved) return st;
-    make_auxiliary_data();
+    make_auxiliary_data(settings_.enable_ramping);
     return Status::kSolved;
   }
 
@@ -603,7 +632,7 @@ class OnlineActiveSet {
     const Status st = build(c);
     if (st != Status::kSolved) return st;
     clip_multipliers();
-    make_auxiliary_data();
+    make_auxiliary_data(false);
     return Status::kSolved;
   }
 
@@ -642,7 +671,7 @@ class OnlineActiveSet {
     }
     const Status st = build(count);
     if (st != Status::kSolved) return st;
-    make_auxiliary_data();
+    make_auxiliary_data(false);
     return Status::kSolved;
   }
 
@@ -766,6 +795,14 @@ class OnlineActiveSet {
       }
       // Working-set change.
       if (iter_ >= max_iter_) return Status::kMaxIterations;
+      // Degenerate point (a run of zero-length steps, which can cycle): restart the path from an auxiliary QP
+      // around the current point with ramped slacks and multipliers (legqp safeguard; qpOASES relies on ramping).
+      zero_steps_ = tmax <= 1e-12 ? zero_steps_ + 1 : 0;
+      if (zero_steps_ > std::max(10, n_ / 2)) {
+        zero_steps_ = 0;
+        make_auxiliary_data(true);
+        continue;
+      }
       if (s.time_budget_s > 0.0) {
         const double el = clock_.elapsed();
         if (el + 1.25 * el / (iter_ + 1) > s.time_budget_s) return Status::kTimeLimit;
@@ -839,6 +876,26 @@ class OnlineActiveSet {
     return Status::kNumericalFailure;
   }
 
+  // True when x satisfies every finite bound of the real problem to 1e-6 relative (a gross-error test only).
+  bool primal_feasible(const Problem& qp) noexcept {
+    eval_rows(x_, rv_);
+    for (int i = 0; i < m_; ++i) {
+      double l, u;
+      if (i < neq_) {
+        l = u = qp.b[i];
+      } else if (i < neq_ + nin_) {
+        l = qp.lg[i - neq_];
+        u = qp.ug[i - neq_];
+      } else {
+        l = qp.lb[i - neq_ - nin_];
+        u = qp.ub[i - neq_ - nin_];
+      }
+      if (finite_lower(l) && rv_[i] < l - 1e-6 * std::max(1.0, std::abs(l))) return false;
+      if (finite_upper(u) && rv_[i] > u + 1e-6 * std::max(1.0, std::abs(u))) return false;
+    }
+    return true;
+  }
+
   // ---------------------------------------------------------------- output
   SolveInfo finish(const Problem& qp, Solution& sol, Status st, bool write) noexcept {
     SolveInfo& info = *info_;
@@ -876,7 +933,7 @@ class OnlineActiveSet {
   Settings settings_;
   int n_, neq_, nin_, m_ = 0;
   int k_ = 0, nz_ = 0;
-  int iter_ = 0, max_iter_ = 0;
+  int iter_ = 0, max_iter_ = 0, zero_steps_ = 0;
   double eps_reg_ = 0.0, hnorm_ = 0.0, far_ = kInf, far_used_ = 0.0, pending_lam_ = 0.0;
   bool hot_ = false;
   Stopwatch clock_;

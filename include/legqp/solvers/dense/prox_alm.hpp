@@ -100,7 +100,11 @@ class ProxAlm {
   static constexpr int NB = (NV == Dynamic || NIN == Dynamic) ? Dynamic : 2 * (NV + NIN);  // line-search breakpoints
 
   explicit ProxAlm(int nv = NV, int neq = NEQ, int nin = NIN, const Settings& settings = {})
-      : settings_(settings), n_(size_or(NV, nv)), neq_(size_or(NEQ, neq)), nin_(size_or(NIN, nin)) {
+      : settings_(settings),
+        n_(size_or(NV, nv)),
+        neq_(size_or(NEQ, neq)),
+        nin_(size_or(NIN, nin)),
+        llt_(size_or(NV, nv)) {
     const int nk = n_ + neq_ + nin_;
     for (auto* v : {&x_, &xe_, &grad_, &dx_, &zb_, &zbe_, &hdx_, &hx_, &tmp_n_}) allocate(*v, n_);
     for (auto* v : {&y_, &ye_, &ax_, &adx_}) allocate(*v, neq_);
@@ -108,7 +112,6 @@ class ProxAlm {
     allocate(L_, nk, nk);
     allocate(M_, n_, n_);
     allocate(AtA_, n_, n_);
-    llt_ = Eigen::LLT<BigMat<NV, NV>>(n_);
     allocate(D_, nk);
     allocate(work_, nk);
     allocate(rhs_, nk);
