@@ -113,6 +113,38 @@ inline bool in_recession_cone(double adx, double lo, double hi, double tol) noex
   return true;
 }
 
+struct Driver;
+
+/// \brief What both ADMM solvers hold besides their problem storage: settings, the rho kept across solves and the
+/// cache flags, with the accessors users see.
+class SolverState {
+ public:
+  explicit SolverState(const AdmmSettings& s) noexcept : settings_(s), rho_(s.rho) {}
+  AdmmSettings& settings() noexcept { return settings_; }
+  [[nodiscard]] const AdmmSettings& settings() const noexcept { return settings_; }
+  /// The rho the next warm-started solve begins with (the last adapted value).
+  [[nodiscard]] double rho() const noexcept { return rho_; }
+  /// True when the last solve's polish was accepted.
+  [[nodiscard]] bool polished() const noexcept { return polished_; }
+  /// Drops the cached scaling and factorisation (the next solve sets up from scratch).
+  void reset() noexcept {
+    setup_valid_ = false;
+    factor_valid_ = false;
+    rho_ = settings_.rho;
+  }
+
+ protected:
+  friend struct Driver;
+  AdmmSettings settings_;
+  double rho_;
+  double rho_fact_ = 0.0;     // rho and sigma of the cached factorisation
+  double sigma_fact_ = 0.0;
+  bool setup_valid_ = false;  // scaling and scaled matrices match the matrices last seen
+  bool factor_valid_ = false;
+  bool kinds_valid_ = false;  // row classes have been set once
+  bool polished_ = false;
+};
+
 /// \brief The solve sequence both ADMM solvers share: checks, setup when the matrices changed, rho and
 /// factorisation reuse, the iteration with its periodic checks and rho adaptation, polish, output.
 ///

@@ -35,7 +35,7 @@ class DenseAdmm;
 /// \par Allocation
 /// in the constructor only.
 template <int NV, int NEQ, int NIN>
-class DenseAdmm<DenseQp<NV, NEQ, NIN>> {
+class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
  public:
   using Problem = DenseQp<NV, NEQ, NIN>;
   using Solution = DenseSolution<NV, NEQ, NIN>;
@@ -52,8 +52,7 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> {
  public:
   explicit DenseAdmm(int nv = (NV == Dynamic ? 0 : NV), int neq = (NEQ == Dynamic ? 0 : NEQ),
                      int nin = (NIN == Dynamic ? 0 : NIN), const AdmmSettings& settings = {})
-      : settings_(settings),
-        rho_(settings.rho),
+      : detail::admm::SolverState(settings),
         n_(nv),
         neq_(neq),
         nin_(nin),
@@ -77,19 +76,6 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> {
     allocate(kind_, m_);
     allocate(act_, m_);
     allocate(ruiz_box_, n_);
-  }
-
-  Settings& settings() noexcept { return settings_; }
-  [[nodiscard]] const Settings& settings() const noexcept { return settings_; }
-  /// The rho the next warm-started solve begins with (the last adapted value).
-  [[nodiscard]] double rho() const noexcept { return rho_; }
-  /// True when the last solve's polish was accepted.
-  [[nodiscard]] bool polished() const noexcept { return polished_; }
-  /// Drops the cached scaling and factorisation.
-  void reset() noexcept {
-    setup_valid_ = false;
-    factor_valid_ = false;
-    rho_ = settings_.rho;
   }
 
   /// Solves `qp` (sizes as given to the constructor). Warm starts as for OcpAdmm: kPrimal takes sol.x,
@@ -437,8 +423,6 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> {
     }
   }
 
-  AdmmSettings settings_;
-  double rho_;
   int n_, neq_, nin_, mg_, m_;
   BigMat<NV, NV> H0_, P_, K_;
   BigMat<NEQ, NV> A0_;
@@ -451,12 +435,6 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> {
   IVec<NM> kind_, act_;
   IVec<NV> ruiz_box_;
   double c_ = 1.0;
-  double rho_fact_ = 0.0;
-  double sigma_fact_ = 0.0;
-  bool setup_valid_ = false;
-  bool factor_valid_ = false;
-  bool kinds_valid_ = false;
-  bool polished_ = false;
 };
 
 /// DenseAdmm takes dense problems (fully condensed MPC, WBC).

@@ -133,26 +133,13 @@ class OcpAdmm;
 /// \par Allocation
 /// none (all storage is part of the object; make it a member or put it on the heap for long horizons).
 template <class Layout>
-class OcpAdmm<OcpQp<Layout>> {
+class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
  public:
   using Problem = OcpQp<Layout>;
   using Solution = OcpSolution<Layout>;
   using Settings = AdmmSettings;
 
-  explicit OcpAdmm(const AdmmSettings& settings = {}) : settings_(settings), rho_(settings.rho) {}
-
-  Settings& settings() noexcept { return settings_; }
-  [[nodiscard]] const Settings& settings() const noexcept { return settings_; }
-  /// The rho the next warm-started solve begins with (the last adapted value).
-  [[nodiscard]] double rho() const noexcept { return rho_; }
-  /// True when the last solve's polish was accepted.
-  [[nodiscard]] bool polished() const noexcept { return polished_; }
-  /// Drops the cached scaling and factorisation (the next solve sets up from scratch).
-  void reset() noexcept {
-    setup_valid_ = false;
-    factor_valid_ = false;
-    rho_ = settings_.rho;
-  }
+  explicit OcpAdmm(const AdmmSettings& settings = {}) : detail::admm::SolverState(settings) {}
 
   /// Solves `qp`. `ws = kPrimal` starts from sol's u, x; `kPrimalDual` also from its multipliers; both keep the
   /// adapted rho of the previous solve. `kNone` starts from zero with `settings().rho`.
@@ -999,19 +986,11 @@ class OcpAdmm<OcpQp<Layout>> {
         w_, sol.stages);
   }
 
-  AdmmSettings settings_;
   Work w_{};
   Factors fac_{};
   Factors fac_pol_{};
   Vec<nx0> x0_ = Vec<nx0>::Zero();
   double c_ = 1.0;
-  double rho_ = 0.1;
-  double rho_fact_ = 0.0;
-  double sigma_fact_ = 0.0;
-  bool setup_valid_ = false;
-  bool factor_valid_ = false;
-  bool kinds_valid_ = false;
-  bool polished_ = false;
 };
 
 /// OcpAdmm takes stage-wise problems (sparse or partially condensed).
