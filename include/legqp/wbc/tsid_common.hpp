@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 #include <array>
 
+#include "legqp/core/numeric.hpp"
 #include "legqp/core/solver.hpp"
 #include "legqp/core/status.hpp"
 #include "legqp/core/storage.hpp"
