@@ -24,7 +24,9 @@ set(LEGQP_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Folder with t
 
 # Warnings for our own targets only; never on the INTERFACE target users link.
 function(legqp_target_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  # GCC 12's maybe-uninitialized fires on Eigen's fixed-size temporaries depending on the optimisation
+  # level (false positives inside Eigen's own headers); every other warning stays an error.
+  target_compile_options(${target} PRIVATE -Wall -Wextra $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   if(LEGQP_WARNINGS_AS_ERRORS)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
