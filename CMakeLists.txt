@@ -20,6 +20,9 @@ option(LEGQP_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(LEGQP_BUILD_TOOLS "Build the command-line tools (need nlohmann-json)" ${PROJECT_IS_TOP_LEVEL})
 option(LEGQP_BUILD_BENCHMARKS "Build the benchmarks (need Google Benchmark)" OFF)
 option(LEGQP_WARNINGS_AS_ERRORS "Treat warnings in our own targets as errors" ON)
+# Every condensing level costs its own solver instantiations (sizes are template parameters): ON compiles every
+# Np = N..0 of N = 10 and 20 into the tools, benchmarks and reference tests; OFF (scripts/test, CI) a subset.
+option(LEGQP_EVERY_NP "Compile every condensing level Np into tools, benchmarks and reference tests" ON)
 set(LEGQP_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Folder with the reference data and models")
 
 # Warnings for our own targets only; never on the INTERFACE target users link.
