@@ -1,0 +1,370 @@
+// DualActiveSet and GoldfarbIdnani on runtime-sized problems (one instantiation per solver): the shared reference
+// files, random QPs with a known optimum, hot/warm starts, statuses, limits and allocation-free solves.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include "alloc_counter.hpp"
+#include "io/dense_txt.hpp"
+#include "legqp/solvers/dense/dual_active_set.hpp"
+#include "legqp/solvers/dense/goldfarb_idnani.hpp"
+#include "random_dense_qp.hpp"
+#include "test_paths.hpp"
+
+namespace {
+
+using legqp::Status;
+using legqp::test::DynQp;
+using legqp::test::DynSol;
+using Das = legqp::DualActiveSet<DynQp>;
+using Gi = legqp::GoldfarbIdnani<DynQp>;
+
+static_assert(legqp::QpSolver<Das>);
+static_assert(legqp::QpSolver<Gi>);
+static_assert(legqp::solver_traits<legqp::DualActiveSet>::accepts_dense);
+static_assert(!legqp::solver_traits<legqp::DualActiveSet>::accepts_ocp);
+static_assert(legqp::solver_traits<legqp::GoldfarbIdnani>::accepts_dense);
+
+legqp::io::DenseFile read(const std::string& rel) {
+  legqp::io::DenseFile f;
+  std::string err;
+  EXPECT_TRUE(legqp::io::read_dense_file(legqp::test::shared_path(rel), f, err)) << err;
+  return f;
+}
+
+template <class Sol>
+void expect_kkt(const DynQp& qp, const Sol& sol, double tol) {
+  const auto r = legqp::kkt_residual(qp, sol);
+  EXPECT_LE(r.max(), tol) << "stat " << r.stat << " eq " << r.eq << " ineq " << r.ineq << " comp " << r.comp;
+}
+
+// ---- reference files ------------------------------------------------------------------------------------------
+
+// Solves the file with a fresh solver, checks the published objective and the shared KKT residual.
+template <class Solver>
+void expect_reference(const std::string& rel, const typename Solver::Settings& set = {}) {
+  const auto f = read(rel);
+  Solver solver(f.qp.nv(), f.qp.neq(), f.qp.nin(), set);
+  auto sol = DynSol::for_problem(f.qp);
+  const auto info = solver.solve(f.qp, sol);
+  ASSERT_EQ(info.status, Status::kSolved) << rel << " " << legqp::to_string(info.status);
+  const double fobj = legqp::objective(f.qp, sol.x) + f.constant;
+  EXPECT_LE(std::abs(fobj - f.objective), 1e-6 * std::max(1.0, std::abs(f.objective))) << rel << " f=" << fobj;
+  expect_kkt(f.qp, sol, 1e-6);
+  std::printf("%s iters %d\n", rel.c_str(), info.iterations);
+}
+
+const char* const kMaros[] = {"CVXQP2_S", "DUAL4", "HS118", "HS21", "HS35", "HS51", "QAFIRO", "QPTEST"};
+// The files whose H is singular (rank(P) < n in their headers).
+const char* const kSingular[] = {"CVXQP2_S", "HS51", "QAFIRO"};
+
+bool is_singular(const std::string& name) {
+  for (const char* s : kSingular)
+    if (name == s) return true;
+  return false;
+}
+
+TEST(DasGiFiles, DualActiveSetMaros) {
+  for (const char* name : kMaros) expect_reference<Das>(std::string("data/maros/") + name + ".txt");
+}
+
+TEST(DasGiFiles, DualActiveSetQuadMpc) {
+  expect_reference<Das>("data/dense/QUADMPC_N10.txt");
+  expect_reference<Das>("data/dense/QUADMPC_N20.txt");
+}
+
+TEST(DasGiFiles, GoldfarbIdnaniMarosPositiveDefinite) {
+  for (const char* name : kMaros)
+    if (!is_singular(name)) expect_reference<Gi>(std::string("data/maros/") + name + ".txt");
+}
+
+TEST(DasGiFiles, GoldfarbIdnaniSingularHessianIsNotConvexByDefault) {
+  for (const char* name : kSingular) {
+    const auto f = read(std::string("data/maros/") + name + ".txt");
+    Gi gi(f.qp.nv(), f.qp.neq(), f.qp.nin());
+    auto sol = DynSol::for_problem(f.qp);
+    EXPECT_EQ(gi.solve(f.qp, sol).status, Status::kNotConvex) << name;
+  }
+}
+
+TEST(DasGiFiles, GoldfarbIdnaniMarosWithRegularization) {
+  legqp::GoldfarbIdnaniSettings set;
+  set.regularization = 1e-6;
+  for (const char* name : kMaros) expect_reference<Gi>(std::string("data/maros/") + name + ".txt", set);
+}
+
+TEST(DasGiFiles, GoldfarbIdnaniQuadMpc) {
+  expect_reference<Gi>("data/dense/QUADMPC_N10.txt");
+  expect_reference<Gi>("data/dense/QUADMPC_N20.txt");
+}
+
+// ---- random problems ------------------------------------------------------------------------------------------
+
+// Both solvers on random QPs of several shapes: each within 5e-9 of the constructed optimum (so within 1e-8 of
+// each other, and of the other dense solvers, which the other folders check against the same construction).
+TEST(DasGiRandom, KnownOptimumBothSolvers) {
+  std::mt19937 rng(7u);
+  const int shapes[][3] = {{12, 3, 8}, {30, 18, 20}, {25, 4, 30}, {8, 0, 0}, {20, 0, 40}};
+  legqp::DualActiveSetSettings dset;
+  dset.primal_tol = 1e-10;  // the comparison is at 1e-8; DAQP's 1e-6 would dominate it
+  for (const auto& sh : shapes) {
+    DynQp qp(sh[0], sh[1], sh[2]);
+    DynSol s1(sh[0], sh[1], sh[2]), s2(sh[0], sh[1], sh[2]);
+    Das das(sh[0], sh[1], sh[2], dset);
+    Gi gi(sh[0], sh[1], sh[2]);
+    Eigen::VectorXd xstar;
+    for (int t = 0; t < 10; ++t) {
+      SCOPED_TRACE(::testing::Message() << sh[0] << "x" << sh[1] << "x" << sh[2] << " trial " << t);
+      legqp::test::random_qp_with_optimum(qp, xstar, rng);
+      ASSERT_EQ(das.solve(qp, s1).status, Status::kSolved);
+      ASSERT_EQ(gi.solve(qp, s2).status, Status::kSolved);
+      const double scale = std::max(1.0, xstar.lpNorm<Eigen::Infinity>());
+      EXPECT_LE((s1.x - xstar).lpNorm<Eigen::Infinity>(), 5e-9 * scale);
+      EXPECT_LE((s2.x - xstar).lpNorm<Eigen::Infinity>(), 5e-9 * scale);
+      expect_kkt(qp, s1, 1e-8);
+      expect_kkt(qp, s2, 1e-8);
+    }
+  }
+}
+
+// Feasible-point random QPs (some fixed variables and equal-sided rows, optimum not known): the two agree.
+TEST(DasGiRandom, AgreeOnFeasiblePointProblems) {
+  std::mt19937 rng(13u);
+  legqp::DualActiveSetSettings dset;
+  dset.primal_tol = 1e-10;
+  const int n = 25, me = 4, mi = 30;
+  DynQp qp(n, me, mi);
+  DynSol s1(n, me, mi), s2(n, me, mi);
+  Das das(n, me, mi, dset);
+  Gi gi(n, me, mi);
+  for (int t = 0; t < 20; ++t) {
+    SCOPED_TRACE(t);
+    legqp::test::random_qp(qp, rng, t % 2 == 1);
+    const auto i1 = das.solve(qp, s1);
+    const auto i2 = gi.solve(qp, s2);
+    ASSERT_EQ(i1.status, Status::kSolved);
+    ASSERT_EQ(i2.status, Status::kSolved);
+    const double scale = std::max(1.0, s1.x.lpNorm<Eigen::Infinity>());
+    EXPECT_LE((s1.x - s2.x).lpNorm<Eigen::Infinity>(), 1e-8 * scale);
+    EXPECT_NEAR(i1.objective, i2.objective, 1e-8 * std::max(1.0, std::abs(i1.objective)));
+    expect_kkt(qp, s1, 1e-8);
+    expect_kkt(qp, s2, 1e-8);
+  }
+}
+
+// A sequence of slowly changing QPs (gradient drifts): the hot-started solves take fewer iterations in total.
+template <class Solver>
+void warm_start_sequence(bool reuse) {
+  constexpr int n = 30, me = 6, mi = 40;
+  std::mt19937 rng(23u);
+  DynQp qp(n, me, mi);
+  legqp::test::random_qp(qp, rng, true, 0.2);  // narrow boxes: many active rows
+  const Eigen::VectorXd g0 = qp.g;
+  Eigen::VectorXd dir(n);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  for (int i = 0; i < n; ++i) dir[i] = nd(rng);
+  typename Solver::Settings set;
+  set.reuse_matrices = reuse;
+  Solver cold(n, me, mi, set), warm(n, me, mi, set);
+  DynSol sc(n, me, mi), sw(n, me, mi);
+  int it_cold = 0, it_warm = 0;
+  for (int k = 0; k < 30; ++k) {
+    qp.g = g0 + 0.02 * k * dir;
+    const auto ic = cold.solve(qp, sc, legqp::WarmStart::kNone);
+    const auto iw = warm.solve(qp, sw, k == 0 ? legqp::WarmStart::kNone : legqp::WarmStart::kPrimalDual);
+    ASSERT_EQ(ic.status, Status::kSolved);
+    ASSERT_EQ(iw.status, Status::kSolved);
+    EXPECT_LE((sc.x - sw.x).lpNorm<Eigen::Infinity>(), 1e-6) << "k " << k;
+    expect_kkt(qp, sw, 1e-6);
+    if (k > 0) {
+      it_cold += ic.iterations;
+      it_warm += iw.iterations;
+    }
+  }
+  std::printf("iterations over the sequence: cold %d, warm %d\n", it_cold, it_warm);
+  EXPECT_LT(it_warm, it_cold);
+  EXPECT_GT(it_cold, 29);  // the sequence does exercise the active set
+}
+
+TEST(DasGiWarmStart, DualActiveSetHotStartFewerIterations) {
+  warm_start_sequence<Das>(false);
+  warm_start_sequence<Das>(true);
+}
+TEST(DasGiWarmStart, GoldfarbIdnaniWarmStartFewerIterations) {
+  warm_start_sequence<Gi>(false);
+  warm_start_sequence<Gi>(true);
+}
+
+// Warm start from a solution object's multipliers (a solver that never solved before).
+TEST(DasGiWarmStart, FromGivenMultipliers) {
+  constexpr int n = 12, me = 3, mi = 8;
+  std::mt19937 rng(31u);
+  DynQp qp(n, me, mi);
+  legqp::test::random_qp(qp, rng, false, 0.2);
+  DynSol ref(n, me, mi), sol(n, me, mi);
+  Das a(n, me, mi);
+  ASSERT_EQ(a.solve(qp, ref).status, Status::kSolved);
+  Das b(n, me, mi);
+  Gi c(n, me, mi);
+  sol = ref;
+  const auto ib = b.solve(qp, sol, legqp::WarmStart::kPrimalDual);
+  ASSERT_EQ(ib.status, Status::kSolved);
+  EXPECT_LE((sol.x - ref.x).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_LE(ib.iterations, 2);  // the given set is optimal: one check
+  sol = ref;
+  const auto ic = c.solve(qp, sol, legqp::WarmStart::kPrimalDual);
+  ASSERT_EQ(ic.status, Status::kSolved);
+  EXPECT_LE((sol.x - ref.x).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_EQ(ic.iterations, 0);
+}
+
+// ---- statuses -------------------------------------------------------------------------------------------------
+
+template <class Solver>
+Status status_of(const DynQp& qp, typename Solver::Settings set = {}) {
+  Solver s(qp.nv(), qp.neq(), qp.nin(), set);
+  DynSol sol(qp.nv(), qp.neq(), qp.nin());
+  const auto info = s.solve(qp, sol);
+  if (info.status == Status::kSolved) {
+    EXPECT_TRUE(sol.all_finite());
+  }
+  return info.status;
+}
+
+TEST(DasGiStatus, PrimalInfeasible) {
+  for (const auto& qp : {legqp::test::infeasible_rows_qp(), legqp::test::infeasible_equalities_qp()}) {
+    EXPECT_EQ(status_of<Das>(qp), Status::kPrimalInfeasible);
+    EXPECT_EQ(status_of<Gi>(qp), Status::kPrimalInfeasible);
+  }
+}
+
+TEST(DasGiStatus, ConsistentRedundantEqualitiesSolve) {
+  DynQp qp(3, 2, 0);  // the same equality twice
+  qp.H.setIdentity();
+  qp.A << 1, 1, 0, 2, 2, 0;
+  qp.b << 1, 2;
+  EXPECT_EQ(status_of<Das>(qp), Status::kSolved);
+  EXPECT_EQ(status_of<Gi>(qp), Status::kSolved);
+}
+
+TEST(DasGiStatus, InfeasibleRowOnFixedVariables) {
+  DynQp qp(2, 0, 1);  // x1 fixed at 1, row x1 <= 0: no free variable can fix it
+  qp.H.setIdentity();
+  qp.C << 1, 0;
+  qp.ug << 0;
+  qp.lb[0] = qp.ub[0] = 1.0;
+  EXPECT_EQ(status_of<Das>(qp), Status::kPrimalInfeasible);
+  EXPECT_EQ(status_of<Gi>(qp), Status::kPrimalInfeasible);
+}
+
+TEST(DasGiStatus, UnboundedWithSingularHessian) {
+  DynQp qp(2, 0, 1);  // min 1/2 x1^2 - x2 s.t. x1 - x2 <= 5: unbounded along x2
+  qp.H << 1, 0, 0, 0;
+  qp.g << 0, -1;
+  qp.C << 1, -1;
+  qp.ug << 5;
+  legqp::GoldfarbIdnaniSettings set;
+  set.regularization = 1e-6;
+  legqp::DualActiveSetSettings dset;
+  dset.eps_prox_auto = 0.0;  // no automatic proximal term: a singular H cannot be factored
+  for (const auto& q : {qp, legqp::test::unbounded_qp()}) {
+    EXPECT_EQ(status_of<Das>(q), Status::kDualInfeasible);
+    EXPECT_EQ(status_of<Gi>(q), Status::kNotConvex);  // GI needs H > 0 by default
+    EXPECT_EQ(status_of<Gi>(q, set), Status::kDualInfeasible);
+    EXPECT_EQ(status_of<Das>(q, dset), Status::kNotConvex);
+  }
+}
+
+TEST(DasGiStatus, BoundedWithSingularHessianSolves) {
+  DynQp qp(2, 0, 1);  // as above with x2 <= 3
+  qp.H << 1, 0, 0, 0;
+  qp.g << 0, -1;
+  qp.C << 1, -1;
+  qp.ug << 5;
+  qp.ub[1] = 3;
+  Das das(2, 0, 1);
+  DynSol sol(2, 0, 1);
+  ASSERT_EQ(das.solve(qp, sol).status, Status::kSolved);
+  EXPECT_NEAR(sol.x[1], 3.0, 1e-8);
+  expect_kkt(qp, sol, 1e-6);
+}
+
+TEST(DasGiStatus, IndefiniteHessianIsNotConvex) {
+  DynQp qp(2, 0, 0);
+  qp.H << 1, 0, 0, -1;
+  qp.lb.setConstant(-1);
+  qp.ub.setConstant(1);
+  EXPECT_EQ(status_of<Das>(qp), Status::kNotConvex);
+  EXPECT_EQ(status_of<Gi>(qp), Status::kNotConvex);
+  legqp::GoldfarbIdnaniSettings set;
+  set.regularization = 1e-6;
+  EXPECT_EQ(status_of<Gi>(qp, set), Status::kNotConvex);
+}
+
+TEST(DasGiStatus, InvalidInput) {
+  DynQp qp(2, 0, 1);
+  qp.H.setIdentity();
+  qp.C << 1, 1;
+  qp.g[0] = std::nan("");
+  EXPECT_EQ(status_of<Das>(qp), Status::kInvalidInput);
+  EXPECT_EQ(status_of<Gi>(qp), Status::kInvalidInput);
+  qp.g.setZero();
+  qp.lb[1] = 2;
+  qp.ub[1] = 1;
+  EXPECT_EQ(status_of<Das>(qp), Status::kInvalidInput);
+  EXPECT_EQ(status_of<Gi>(qp), Status::kInvalidInput);
+}
+
+TEST(DasGiStatus, IterationAndTimeLimits) {
+  std::mt19937 rng(41u);
+  DynQp qp(30, 6, 40);
+  legqp::test::random_qp(qp, rng, false, 0.1);
+  legqp::DualActiveSetSettings ds;
+  ds.iter_limit = 2;
+  legqp::GoldfarbIdnaniSettings gs;
+  gs.max_iter = 2;
+  EXPECT_EQ(status_of<Das>(qp, ds), Status::kMaxIterations);
+  EXPECT_EQ(status_of<Gi>(qp, gs), Status::kMaxIterations);
+  ds = {};
+  gs = {};
+  ds.time_budget_s = 1e-12;
+  gs.time_budget_s = 1e-12;
+  EXPECT_EQ(status_of<Das>(qp, ds), Status::kTimeLimit);
+  EXPECT_EQ(status_of<Gi>(qp, gs), Status::kTimeLimit);
+}
+
+// ---- allocations ----------------------------------------------------------------------------------------------
+
+// Repeated cold and warm solves make no heap allocation.
+template <class Solver, class Qp, class Sol>
+std::size_t allocations(Solver& s, const Qp& qp, Sol& sol, int reps) {
+  s.solve(qp, sol);
+  legqp::test::AllocationWindow w;
+  for (int k = 0; k < reps; ++k) {
+    s.solve(qp, sol, legqp::WarmStart::kNone);
+    s.solve(qp, sol, legqp::WarmStart::kPrimalDual);
+  }
+  return w.count();
+}
+
+TEST(DasGiAlloc, DynamicSizeNoAllocation) {
+  for (const char* rel : {"data/dense/QUADMPC_N10.txt", "data/maros/CVXQP2_S.txt", "data/maros/QAFIRO.txt"}) {
+    const auto f = read(rel);
+    auto sol = DynSol::for_problem(f.qp);
+    Das das(f.qp.nv(), f.qp.neq(), f.qp.nin());
+    legqp::GoldfarbIdnaniSettings gs;
+    gs.regularization = 1e-6;  // the Maros files here have a singular H
+    Gi gi(f.qp.nv(), f.qp.neq(), f.qp.nin(), gs);
+    EXPECT_EQ(allocations(das, f.qp, sol, 3), 0u) << rel;
+    EXPECT_EQ(allocations(gi, f.qp, sol, 3), 0u) << rel;
+    das.settings().reuse_matrices = true;
+    gi.settings().reuse_matrices = true;
+    EXPECT_EQ(allocations(das, f.qp, sol, 3), 0u) << rel;
+    EXPECT_EQ(allocations(gi, f.qp, sol, 3), 0u) << rel;
+  }
+}
+
+}  // namespace
