@@ -7,6 +7,7 @@
 #include "alloc_counter.hpp"
 #include "io/dense_txt.hpp"
 #include "legqp/solvers/dense/dense_admm.hpp"
+#include "random_dense_qp.hpp"
 #include "test_paths.hpp"
 
 namespace {
@@ -18,7 +19,7 @@ using DynQp = legqp::io::DynamicDenseQp;
 using DynSol = legqp::io::DynamicDenseSolution;
 
 static_assert(legqp::QpSolver<DenseAdmm<DynQp>>);
-static_assert(legqp::QpSolver<DenseAdmm<legqp::DenseQp<4, 1, 2>>>);
+static_assert(legqp::QpSolver<DenseAdmm<legqp::DenseQp<12, 2, 6>>>);
 static_assert(legqp::solver_traits<DenseAdmm>::accepts_dense && !legqp::solver_traits<DenseAdmm>::accepts_ocp);
 
 legqp::io::DenseFile read(const std::string& rel) {
@@ -43,12 +44,13 @@ TEST_P(DenseAdmmMaros, PublishedObjectiveAtTightTolerance) {
   const double obj = legqp::objective(qp, sol.x) + f.constant;
   EXPECT_NEAR(obj, f.objective, 1e-5 * std::max(1.0, std::abs(f.objective)))
       << "iterations " << info.iterations << " polished " << solver.polished();
+  EXPECT_LE(legqp::kkt_residual(qp, sol).max(), 1e-6);
 }
 
-// QAFIRO is left out: a degenerate LP whose guessed active set (37 rows for 32 variables) is inconsistent, so the
-// polish is rejected and plain ADMM at eps 1e-6 ends 1.8e-5 (relative) above the published objective.
+// Every shared file, QAFIRO included (a degenerate LP-like problem: the polish must keep the directions its active
+// rows leave free at the ADMM point).
 INSTANTIATE_TEST_SUITE_P(Files, DenseAdmmMaros,
-                         ::testing::Values("HS21", "HS35", "HS51", "HS118", "QPTEST", "DUAL4", "CVXQP2_S"));
+                         ::testing::Values("HS21", "HS35", "HS51", "HS118", "QAFIRO", "QPTEST", "DUAL4", "CVXQP2_S"));
 
 TEST(DenseAdmmMpc, CondensedReferenceProblems) {
   const struct {
@@ -71,37 +73,38 @@ TEST(DenseAdmmMpc, CondensedReferenceProblems) {
   }
 }
 
+// The constructed infeasible and unbounded problems every dense solver's tests share, and two of this file.
 TEST(DenseAdmmStatus, PrimalInfeasible) {
-  legqp::DenseQp<2, 0, 1> qp;
-  qp.H.setIdentity();
-  qp.C << 1.0, 1.0;
-  qp.lg[0] = 3.0;
-  qp.lb.setConstant(-1.0);
-  qp.ub.setConstant(1.0);
-  DenseAdmm<legqp::DenseQp<2, 0, 1>> solver;
-  legqp::DenseSolution<2, 0, 1> sol;
-  const auto info = solver.solve(qp, sol);
-  EXPECT_EQ(info.status, Status::kPrimalInfeasible);
-  EXPECT_TRUE(sol.all_finite());
+  DynQp boxed = legqp::test::infeasible_rows_qp();
+  boxed.lb.setConstant(-1.0);  // x1 + x2 >= 3 with -1 <= x <= 1
+  for (const auto& qp : {legqp::test::infeasible_rows_qp(), legqp::test::infeasible_equalities_qp(), boxed}) {
+    DenseAdmm<DynQp> solver(qp.nv(), qp.neq(), qp.nin());
+    auto sol = DynSol::for_problem(qp);
+    const auto info = solver.solve(qp, sol);
+    EXPECT_EQ(info.status, Status::kPrimalInfeasible);
+    EXPECT_TRUE(sol.all_finite());
+  }
 }
 
 TEST(DenseAdmmStatus, DualInfeasible) {
-  legqp::DenseQp<2, 0, 1> qp;
-  qp.H(0, 0) = 1.0;  // x_1 has neither curvature nor an upper bound
-  qp.g << 0.0, -1.0;
-  qp.C << 1.0, 0.0;
-  qp.lg[0] = -1.0;
-  qp.ug[0] = 1.0;
-  DenseAdmm<legqp::DenseQp<2, 0, 1>> solver;
-  legqp::DenseSolution<2, 0, 1> sol;
-  EXPECT_EQ(solver.solve(qp, sol).status, Status::kDualInfeasible);
+  DynQp q2(2, 0, 1);
+  q2.H(0, 0) = 1.0;  // x_1 has neither curvature nor an upper bound
+  q2.g << 0.0, -1.0;
+  q2.C << 1.0, 0.0;
+  q2.lg[0] = -1.0;
+  q2.ug[0] = 1.0;
+  for (const auto& qp : {legqp::test::unbounded_qp(), q2}) {
+    DenseAdmm<DynQp> solver(qp.nv(), qp.neq(), qp.nin());
+    auto sol = DynSol::for_problem(qp);
+    EXPECT_EQ(solver.solve(qp, sol).status, Status::kDualInfeasible);
+  }
 }
 
 TEST(DenseAdmmStatus, InvalidAndNonConvex) {
-  legqp::DenseQp<2, 0, 0> qp;
+  DynQp qp(2, 0, 0);
   qp.H << 1.0, 0.0, 0.0, -1.0;
-  DenseAdmm<legqp::DenseQp<2, 0, 0>> solver;
-  legqp::DenseSolution<2, 0, 0> sol;
+  DenseAdmm<DynQp> solver(2, 0, 0);
+  auto sol = DynSol::for_problem(qp);
   EXPECT_EQ(solver.solve(qp, sol).status, Status::kNotConvex);
   qp.H(1, 1) = std::nan("");
   EXPECT_EQ(solver.solve(qp, sol).status, Status::kInvalidInput);
@@ -142,19 +145,19 @@ void fill_random(Qp& qp, unsigned seed) {
 }
 
 TEST(DenseAdmmRandom, FixedAndDynamicSizesReachKkt) {
-  using Fixed = legqp::DenseQp<8, 2, 4>;
+  using Fixed = legqp::DenseQp<12, 2, 6>;
   Fixed qf;
   fill_random(qf, 7);
   AdmmSettings s;
   s.eps_abs = s.eps_rel = 1e-7;
   s.polish = true;
-  DenseAdmm<Fixed> sf(8, 2, 4, s);
-  legqp::DenseSolution<8, 2, 4> solf;
+  DenseAdmm<Fixed> sf(12, 2, 6, s);
+  legqp::DenseSolution<12, 2, 6> solf;
   ASSERT_EQ(sf.solve(qf, solf).status, Status::kSolved);
   EXPECT_LE(legqp::kkt_residual(qf, solf).max(), 1e-6);
-  DynQp qd(8, 2, 4);
+  DynQp qd(12, 2, 6);
   fill_random(qd, 7);
-  DenseAdmm<DynQp> sd(8, 2, 4, s);
+  DenseAdmm<DynQp> sd(12, 2, 6, s);
   auto sold = DynSol::for_problem(qd);
   ASSERT_EQ(sd.solve(qd, sold).status, Status::kSolved);
   EXPECT_LE((sold.x - solf.x).cwiseAbs().maxCoeff(), 1e-6);

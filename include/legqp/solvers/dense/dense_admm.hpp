@@ -14,6 +14,7 @@
 #include "legqp/core/storage.hpp"
 #include "legqp/core/timer.hpp"
 #include "legqp/qp/dense_qp.hpp"
+#include "legqp/solvers/dense/detail/dense_input.hpp"
 #include "legqp/solvers/admm/admm_common.hpp"
 #include "legqp/solvers/admm_settings.hpp"
 
@@ -90,8 +91,7 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
   // ---- setup ----------------------------------------------------------------------------------------------
 
   bool inputs_ok(const Problem& qp, const Solution& sol) const noexcept {
-    return qp.nv() == n_ && qp.neq() == neq_ && qp.nin() == nin_ && sol.x.size() == n_ && sol.y.size() == neq_ &&
-           sol.lam_lg.size() == nin_ && validate(qp) == Status::kSolved;
+    return detail::dense_input_ok(qp, sol, n_, neq_, nin_);
   }
   bool matrices_changed(const Problem& qp) const noexcept { return qp.H != H0_ || qp.A != A0_ || qp.C != C0_; }
   void copy_matrices(const Problem& qp) noexcept {
@@ -352,9 +352,11 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
     for (int pass = 0; pass < kPolishPasses; ++pass) {
       ++info.factorizations;
       if (!factorize(llt_pol_, rho_p_, delta)) return restore_admm_point();
-      // (P + delta I + A_a' A_a / delta) x = -q + A_a' target / delta
+      // (P + delta I + A_a' A_a / delta) x = -q + delta x_admm + A_a' target / delta: the proximal term is centred
+      // at the ADMM point, not at 0, so directions that neither P nor the active rows fix (degenerate LPs such as
+      // QAFIRO) stay where ADMM put them instead of being pulled to 0 across inactive rows.
       tm_ = rho_p_.cwiseProduct(target_);
-      x_ = -q_;
+      x_ = delta * x_prev_ - q_;
       rows_apply_t(tm_, x_);
       if (n_ > 0) llt_pol_.solveInPlace(x_);
       rows_apply(x_, cx_);
