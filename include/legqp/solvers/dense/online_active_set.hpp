@@ -46,6 +46,7 @@
 #include "legqp/core/storage.hpp"
 #include "legqp/core/timer.hpp"
 #include "legqp/qp/dense_qp.hpp"
+#include "legqp/solvers/dense/detail/dense_input.hpp"
 
 namespace legqp {
 
@@ -160,8 +161,7 @@ class OnlineActiveSet {
     iter_ = 0;
     zero_steps_ = 0;
     max_iter_ = settings_.max_iter > 0 ? settings_.max_iter : 5 * (n_ + neq_ + nin_);
-    if (qp.nv() != n_ || qp.neq() != neq_ || qp.nin() != nin_ || sol.x.size() != n_ || sol.y.size() != neq_ ||
-        sol.lam_lg.size() != nin_ || validate(qp) != Status::kSolved) {
+    if (!detail::dense_input_ok(qp, sol, n_, neq_, nin_)) {
       hot_ = false;
       return finish(qp, sol, Status::kInvalidInput, false);
     }
@@ -204,6 +204,18 @@ class OnlineActiveSet {
 
   // ---------------------------------------------------------------- data access
   [[nodiscard]] bool is_bound(int i) const noexcept { return i >= neq_ + nin_; }
+  // Lower and upper side of item i in the problem as given (l == u for equality rows).
+  void item_bounds(const Problem& qp, int i, double& l, double& u) const noexcept {
+    if (i < neq_) {
+      l = u = qp.b[i];
+    } else if (i < neq_ + nin_) {
+      l = qp.lg[i - neq_];
+      u = qp.ug[i - neq_];
+    } else {
+      l = qp.lb[i - neq_ - nin_];
+      u = qp.ub[i - neq_ - nin_];
+    }
+  }
   template <class V>
   [[nodiscard]] double rdot(int i, const V& v) const noexcept {
     if (i < neq_) return A_.row(i).dot(v);
@@ -252,15 +264,7 @@ class OnlineActiveSet {
     gt_ = g;
     for (int i = 0; i < m_; ++i) {
       double l, u;
-      if (i < neq_) {
-        l = u = qp.b[i];
-      } else if (i < neq_ + nin_) {
-        l = qp.lg[i - neq_];
-        u = qp.ug[i - neq_];
-      } else {
-        l = qp.lb[i - neq_ - nin_];
-        u = qp.ub[i - neq_ - nin_];
-      }
+      item_bounds(qp, i, l, u);
       eqtype_[i] = (l == u) ? 1 : 0;
       lt_[i] = finite_lower(l) ? l : -far_;
       ut_[i] = finite_upper(u) ? u : far_;
@@ -881,15 +885,7 @@ class OnlineActiveSet {
     eval_rows(x_, rv_);
     for (int i = 0; i < m_; ++i) {
       double l, u;
-      if (i < neq_) {
-        l = u = qp.b[i];
-      } else if (i < neq_ + nin_) {
-        l = qp.lg[i - neq_];
-        u = qp.ug[i - neq_];
-      } else {
-        l = qp.lb[i - neq_ - nin_];
-        u = qp.ub[i - neq_ - nin_];
-      }
+      item_bounds(qp, i, l, u);
       if (finite_lower(l) && rv_[i] < l - 1e-6 * std::max(1.0, std::abs(l))) return false;
       if (finite_upper(u) && rv_[i] > u + 1e-6 * std::max(1.0, std::abs(u))) return false;
     }

@@ -36,6 +36,7 @@
 #include "legqp/core/storage.hpp"
 #include "legqp/core/timer.hpp"
 #include "legqp/qp/dense_qp.hpp"
+#include "legqp/solvers/dense/detail/dense_input.hpp"
 #include "legqp/solvers/dense/detail/alm_ldlt.hpp"
 
 namespace legqp {
@@ -139,8 +140,7 @@ class ProxAlm {
     SolveInfo info;
     info_ = &info;
     inner_total_ = 0;
-    if (qp.nv() != n_ || qp.neq() != neq_ || qp.nin() != nin_ || sol.x.size() != n_ || sol.y.size() != neq_ ||
-        sol.lam_lg.size() != nin_ || validate(qp) != Status::kSolved) {
+    if (!detail::dense_input_ok(qp, sol, n_, neq_, nin_)) {
       info.status = Status::kInvalidInput;
       return finish(qp, sol, info, clock, false);
     }
