@@ -11,9 +11,13 @@
 //   --horizons 10,20    horizons to run (default: every compiled one)
 //   --np K,L            condensing blocks for OCP solvers (default: N, the sparse problem)
 //   --starts cold,warm  which starts to run (default: both)
+//   --maros on|off      also every dense entry on every ../shared/data/maros file (default: on), in a table of
+//                       its own with the error against the published objective
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -44,6 +48,8 @@ struct Row {
   int N = 0;  // horizon of the problem (dense files: the horizon they condense)
   bool dense = false;  // a dense (fully condensed) problem file
   int max_iter = 0;
+  bool maros = false;                // a Maros-Meszaros file (its own table, see add_maros_rows)
+  double published_objective = 0.0;  // the file's published optimum (Maros rows)
   tools::RunOptions options;
   std::unique_ptr<tools::PreparedSolve> run;
   // Filled by the benchmark.
@@ -74,6 +80,7 @@ struct Config {
   std::vector<int> horizons;
   std::vector<int> nps;
   bool cold = true, warm = true;
+  bool maros = true;
 };
 
 [[noreturn]] void fail(const std::string& msg) {
@@ -130,6 +137,10 @@ Config parse_own_args(int& argc, char** argv) {
         else if (s == "warm") c.warm = true;
         else fail("--starts takes cold and/or warm, got '" + s + "'");
       }
+    } else if (opt == "--maros") {
+      const std::string v = value();
+      if (v != "on" && v != "off") fail("--maros takes on or off, got '" + v + "'");
+      c.maros = v == "on";
     } else if (opt.rfind("--benchmark_", 0) == 0 || opt == "--help") {
       argv[kept++] = argv[i];
     } else {
@@ -236,7 +247,7 @@ void print_table(const std::vector<std::unique_ptr<Row>>& rows, const std::strin
   std::printf("%-18s %-14s %3s %5s %-5s %9s %9s %5s %9s %-17s | %s\n", "solver", "mode", "N", "Np", "start", "median",
               "p90", "iters", "KKT", "status", "reference, measured ELSEWHERE (not legqp)");
   for (const auto& r : rows) {
-    if (!r->ran) continue;
+    if (!r->ran || r->maros) continue;
     // A star marks a residual above the project's 1e-6 target: such a time is not a result.
     const double kkt = r->result.kkt.max();
     const std::string kkt_text = sci(kkt) + (kkt <= kKktTarget ? " " : "*");
@@ -265,7 +276,7 @@ void write_results(const std::vector<std::unique_ptr<Row>>& rows, const Config& 
   doc["reference_source"] = "../shared/data/ocp/README.md (measured on another machine; not legqp results)";
   doc["rows"] = nlohmann::ordered_json::array();
   for (const auto& r : rows) {
-    if (!r->ran) continue;
+    if (!r->ran || r->maros) continue;
     const auto& k = r->result.kkt;
     const std::string status(legqp::to_string(r->result.status));
     csv << r->solver << ',' << r->mode << ',' << r->problem << ',' << r->N << ',' << np_of(*r) << ',' << start_of(*r)
@@ -293,6 +304,103 @@ void write_results(const std::vector<std::unique_ptr<Row>>& rows, const Config& 
   }
   std::ofstream(base + ".json") << doc.dump(2) << "\n";
   std::printf("wrote %s.csv and %s.json\n", base.c_str(), base.c_str());
+}
+
+// Prepares a row's run (all allocation happens here) and keeps it; an entry that cannot take the problem is skipped
+// with its message.
+void add_prepared(const tools::SolverEntry& entry, const tools::ProblemInstance& p, std::unique_ptr<Row> row,
+                  std::vector<std::unique_ptr<Row>>& rows) {
+  std::string err;
+  row->run = entry.prepare(p, row->options, err);
+  if (!row->run) {
+    std::cerr << "skipped " << entry.name << " on " << p.name << ": " << err << "\n";
+    return;
+  }
+  rows.push_back(std::move(row));
+}
+
+// ---- Maros-Meszaros rows ---------------------------------------------------------------------------------------
+// Every dense registry entry on every file of ../shared/data/maros, cold and warm. The warm rows re-solve the file
+// itself (warm_perturb 0) from its cold solution, so that their objective, too, is comparable with the published one.
+
+std::vector<tools::ProblemInstance> load_maros(const Config& c) {
+  const std::string dir = c.shared + "/data/maros";
+  std::vector<std::string> paths;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+    if (e.path().extension() == ".txt") paths.push_back(e.path().string());
+  if (ec) fail("cannot list '" + dir + "': " + ec.message());
+  std::sort(paths.begin(), paths.end());
+  std::vector<tools::ProblemInstance> out;
+  for (const auto& path : paths) {
+    tools::ProblemInstance p;
+    std::string err;
+    if (!tools::load_dense_instance(path, p, err)) fail(err);
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+void add_maros_rows(const Config& c, std::vector<std::unique_ptr<Row>>& rows) {
+  const auto files = load_maros(c);
+  for (const auto& entry : tools::solver_registry()) {
+    if (!entry.takes_dense || !selected(c, entry.name)) continue;
+    for (const auto& p : files)
+      for (bool warm : {false, true}) {
+        if ((warm && !c.warm) || (!warm && !c.cold)) continue;
+        auto row = std::make_unique<Row>();
+        row->solver = entry.name;
+        row->mode = mode_of(entry.name);
+        row->problem = p.name;
+        row->dense = true;
+        row->maros = true;
+        row->published_objective = std::get<std::shared_ptr<const legqp::io::DenseFile>>(p.data)->objective;
+        row->options.warm = warm;
+        row->options.warm_perturb = 0.0;
+        add_prepared(entry, p, std::move(row), rows);
+      }
+  }
+}
+
+// |f - f*| / max(1, |f*|), the measure of ../shared/data/maros/FORMAT.md.
+double objective_error(const Row& r) {
+  return std::abs(r.result.objective - r.published_objective) / std::max(1.0, std::abs(r.published_objective));
+}
+
+void print_maros_table(const std::vector<std::unique_ptr<Row>>& rows, const std::string& machine) {
+  std::printf("\nlegqp on the Maros-Meszaros files, %s (%u hardware threads); microseconds per solve\n",
+              machine.c_str(), std::thread::hardware_concurrency());
+  std::printf("%-18s %-14s %-10s %-5s %9s %9s %5s %9s %9s %-17s\n", "solver", "mode", "problem", "start", "median",
+              "p90", "iters", "obj err", "KKT", "status");
+  for (const auto& r : rows) {
+    if (!r->ran || !r->maros) continue;
+    const double kkt = r->result.kkt.max(), err = objective_error(*r);
+    const std::string kkt_text = sci(kkt) + (kkt <= kKktTarget ? " " : "*");
+    const std::string err_text = sci(err) + (err <= kKktTarget ? " " : "*");
+    std::printf("%-18s %-14s %-10s %-5s %9s %9s %5d %9s %9s %-17s\n", family_of(r->solver).c_str(), r->mode.c_str(),
+                r->problem.c_str(), start_of(*r).c_str(), fmt(r->stats.median).c_str(), fmt(r->stats.p90).c_str(),
+                r->result.iterations, err_text.c_str(), kkt_text.c_str(),
+                std::string(legqp::to_string(r->result.status)).c_str());
+  }
+  std::printf("obj err: |f - f*| / max(1, |f*|) against the published optimum; KKT as above (* = above 1e-6). Each\n"
+              "entry runs with its registry settings (e.g. ADMM at OSQP's 1e-3 tolerances). Warm rows re-solve the same\n"
+              "file from its cold solution.\n");
+}
+
+void write_maros_results(const std::vector<std::unique_ptr<Row>>& rows, const Config& cfg) {
+  const std::string path = cfg.results + "/" + cfg.scenario + "_maros.csv";
+  std::ofstream csv(path);
+  csv << "solver,mode,problem,start,median_us,p90_us,min_us,solves,iterations,status,objective,published_objective,"
+         "objective_error,kkt_stat,kkt_eq,kkt_ineq,kkt_comp\n";
+  for (const auto& r : rows) {
+    if (!r->ran || !r->maros) continue;
+    const auto& k = r->result.kkt;
+    csv << r->solver << ',' << r->mode << ',' << r->problem << ',' << start_of(*r) << ',' << r->stats.median << ','
+        << r->stats.p90 << ',' << r->stats.min << ',' << r->solves << ',' << r->result.iterations << ','
+        << legqp::to_string(r->result.status) << ',' << r->result.objective << ',' << r->published_objective << ','
+        << objective_error(*r) << ',' << k.stat << ',' << k.eq << ',' << k.ineq << ',' << k.comp << '\n';
+  }
+  std::printf("wrote %s\n", path.c_str());
 }
 
 }  // namespace
@@ -329,16 +437,12 @@ int main(int argc, char** argv) {
             row->options.warm = warm;
             row->options.np = np;
             row->options.max_iter = max_iter;
-            std::string err;
-            row->run = entry.prepare(p, row->options, err);
-            if (!row->run) {
-              std::cerr << "skipped " << entry.name << " on " << p.name << ": " << err << "\n";
-              continue;
-            }
-            rows.push_back(std::move(row));
+            add_prepared(entry, p, std::move(row), rows);
           }
     }
   }
+
+  if (cfg.maros) add_maros_rows(cfg, rows);
 
   for (auto& r : rows) {
     const std::string structure =
@@ -359,5 +463,9 @@ int main(int argc, char** argv) {
   const std::string machine = machine_name();
   print_table(rows, machine);
   write_results(rows, cfg, machine);
+  if (cfg.maros) {
+    print_maros_table(rows, machine);
+    write_maros_results(rows, cfg);
+  }
   return 0;
 }
