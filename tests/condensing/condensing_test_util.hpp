@@ -333,6 +333,8 @@ void random_ocp(OcpQp<L>& qp, unsigned seed, bool with_active = true) {
       [&](int, auto& st) {
         using St = std::remove_reference_t<decltype(st)>;
         constexpr int nx = St::nx, nu = St::nu;
+        // Moduli that are never 0 (a stage without inputs or states has no boxes to index): clang flags % 0.
+        constexpr int nu_mod = nu > 0 ? nu : 1, nx_mod = nx > 0 ? nx : 1;
         rnd(st.A);
         st.A = st.A * (0.4 / std::sqrt(std::max(nx, 1))) + Mat<St::nx_next, nx>::Identity();
         rnd(st.B);
@@ -348,12 +350,12 @@ void random_ocp(OcpQp<L>& qp, unsigned seed, bool with_active = true) {
         rnd(st.C);
         rnd(st.D);
         // distinct box indices, rotated at random
-        const int ou = nu > 0 ? static_cast<int>(gen() % nu) : 0, ox = nx > 0 ? static_cast<int>(gen() % nx) : 0;
+        const int ou = nu > 0 ? static_cast<int>(gen() % nu_mod) : 0, ox = nx > 0 ? static_cast<int>(gen() % nx_mod) : 0;
         for (int i = 0; i < St::nbu; ++i) {
-          st.idxbu[i] = (i + ou) % nu;
+          st.idxbu[i] = (i + ou) % nu_mod;
           side(st.lbu[i], st.ubu[i], 0.3 * nd(gen));
         }
-        for (int i = 0; i < St::nbx; ++i) st.idxbx[i] = (i + ox) % nx;
+        for (int i = 0; i < St::nbx; ++i) st.idxbx[i] = (i + ox) % nx_mod;
         for (int i = 0; i < St::nbx; ++i) side(st.lbx[i], st.ubx[i], 0.3 * nd(gen));
         for (int i = 0; i < St::ng; ++i) side(st.lg[i], st.ug[i], 0.3 * nd(gen));
       },
