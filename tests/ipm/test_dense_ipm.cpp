@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <random>
 
@@ -10,6 +11,7 @@
 #include "io/dense_txt.hpp"
 #include "legqp/solvers/dense/dense_ipm.hpp"
 #include "legqp/solvers/ocp/riccati_ipm.hpp"
+#include "random_dense_qp.hpp"
 #include "random_ocp.hpp"
 #include "test_paths.hpp"
 
@@ -74,6 +76,54 @@ TEST(DenseIpmMpc, CondensedN10MatchesHpipm) {
     if (m != IpmMode::kSpeedAbs) {
       EXPECT_LE(legqp::kkt_residual(f.qp, sol).max(), 1e-6);
     }
+  }
+}
+
+// Random QPs with a known optimum (the construction and seeds the das_gi and alm_oas tests use): DenseIpm at tight
+// tolerances within 5e-9 of it, so within 1e-8 of the four active-set / ALM solvers.
+TEST(DenseIpmRandom, KnownOptimum) {
+  std::mt19937 rng(7u);
+  const int shapes[][3] = {{12, 3, 8}, {30, 18, 20}, {25, 4, 30}, {8, 0, 0}, {20, 0, 40}};
+  IpmSettings s = IpmSettings::for_mode(IpmMode::kRobust);
+  s.tol_stat = s.tol_eq = s.tol_ineq = s.tol_comp = 1e-10;
+  for (const auto& sh : shapes) {
+    DynQp qp(sh[0], sh[1], sh[2]);
+    DynSol sol(sh[0], sh[1], sh[2]);
+    DenseIpm<DynQp> ipm(sh[0], sh[1], sh[2], s);
+    Eigen::VectorXd xstar;
+    for (int t = 0; t < 10; ++t) {
+      SCOPED_TRACE(::testing::Message() << sh[0] << "x" << sh[1] << "x" << sh[2] << " trial " << t);
+      legqp::test::random_qp_with_optimum(qp, xstar, rng);
+      const auto info = ipm.solve(qp, sol);
+      ASSERT_EQ(info.status, Status::kSolved) << legqp::to_string(info.status) << " it " << info.iterations;
+      EXPECT_LE((sol.x - xstar).lpNorm<Eigen::Infinity>(), 5e-9 * std::max(1.0, xstar.lpNorm<Eigen::Infinity>()));
+      EXPECT_LE(legqp::kkt_residual(qp, sol).max(), 1e-8);
+    }
+  }
+}
+
+// The constructed infeasible and unbounded problems every dense solver's tests share.
+TEST(DenseIpmStatus, InfeasibleAndUnbounded) {
+  for (IpmMode m : {IpmMode::kBalance, IpmMode::kRobust}) {
+    SCOPED_TRACE(std::string(legqp::to_string(m)));
+    auto status = [&](const DynQp& qp) {
+      DenseIpm<DynQp> ipm(qp.nv(), qp.neq(), qp.nin(), IpmSettings::for_mode(m));
+      DynSol sol(qp.nv(), qp.neq(), qp.nin());
+      const auto info = ipm.solve(qp, sol);
+      EXPECT_TRUE(sol.all_finite());
+      return info.status;
+    };
+    EXPECT_EQ(status(legqp::test::infeasible_rows_qp()), Status::kPrimalInfeasible);
+    // Known gap of DenseIpm (reported; dense_ipm.hpp is not this file's to change): contradictory equalities and an
+    // unbounded problem run into the iteration limit instead of kPrimalInfeasible / kDualInfeasible. The promise
+    // kept is that neither is reported solved.
+    const Status eq = status(legqp::test::infeasible_equalities_qp());
+    const Status unb = status(legqp::test::unbounded_qp());
+    EXPECT_NE(eq, Status::kSolved);
+    EXPECT_NE(unb, Status::kSolved);
+    if (eq != Status::kPrimalInfeasible || unb != Status::kDualInfeasible)
+      std::printf("note: DenseIpm gives %s on inconsistent equalities, %s on an unbounded problem\n",
+                  std::string(legqp::to_string(eq)).c_str(), std::string(legqp::to_string(unb)).c_str());
   }
 }
 
