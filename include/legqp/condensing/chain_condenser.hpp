@@ -291,11 +291,15 @@ class ChainCondenser {
   void state_box_rows(const Zt& Z, const St& st, int L, int l, int cu, D& d) noexcept {
     constexpr int nbx = St::nbx;
     constexpr int nxf = kept_nx<D>();
-    const int rb = L * NG + (l - 1) * NBX;
-    auto& Gc = rows_u(d);
-    for (int i = 0; i < nbx; ++i) {
-      Gc.row(rb + i).head(cu) = Z.row(st.idxbx[i]).segment(nxf, cu);
-      if constexpr (!kDense) d.C.row(rb + i) = Z.row(st.idxbx[i]).template head<nxf>();
+    // Without state boxes the condensed row blocks may have no rows at all, and Eigen refuses even to name a
+    // row of a 0-row fixed matrix: compile the loop only when there are rows to write.
+    if constexpr (nbx > 0) {
+      const int rb = L * NG + (l - 1) * NBX;
+      auto& Gc = rows_u(d);
+      for (int i = 0; i < nbx; ++i) {
+        Gc.row(rb + i).head(cu) = Z.row(st.idxbx[i]).segment(nxf, cu);
+        if constexpr (!kDense) d.C.row(rb + i) = Z.row(st.idxbx[i]).template head<nxf>();
+      }
     }
   }
 
