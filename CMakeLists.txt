@@ -29,7 +29,9 @@ set(LEGQP_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Folder with t
 function(legqp_target_warnings target)
   # GCC 12's maybe-uninitialized fires on Eigen's fixed-size temporaries depending on the optimisation
   # level (false positives inside Eigen's own headers); every other warning stays an error.
-  target_compile_options(${target} PRIVATE -Wall -Wextra $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+  # clang: a `#pragma GCC diagnostic` naming a GCC-only warning is not an error.
+  target_compile_options(${target} PRIVATE -Wall -Wextra $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>
+                                           $<$<CXX_COMPILER_ID:Clang>:-Wno-unknown-warning-option>)
   if(LEGQP_WARNINGS_AS_ERRORS)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -72,15 +72,19 @@ class ChainCondenser {
       const int rg = l * NG;  // rows of stage l's general constraints
       Gc.template block<NG, NU>(rg, cu) = st.D;
       if constexpr (decltype(is_first)::value) {
-        // (Eigen's products misbehave on zero-column fixed operands, hence the nx > 0 guards.)
-        if constexpr (!kDense && St::nx > 0) {
-          Mat<NX, St::nx> WA0 = W_[1] * st.A;
-          d.Q = st.Q;
-          d.Q.noalias() += st.A.transpose() * WA0;
-          d.S.template topRows<NU>() = st.S;
-          d.S.template topRows<NU>().noalias() += WB_.transpose() * st.A;
-          d.C.template topRows<NG>() = st.C;
-          d.idxbx = st.idxbx;
+        // (Eigen's products misbehave on zero-column fixed operands, hence the nx > 0 guards.) Two nested tests:
+        // !kDense alone is known when the class is instantiated, so the dense case discards d.Q etc. there, before
+        // clang checks them against a DenseQp.
+        if constexpr (!kDense) {
+          if constexpr (St::nx > 0) {
+            Mat<NX, St::nx> WA0 = W_[1] * st.A;
+            d.Q = st.Q;
+            d.Q.noalias() += st.A.transpose() * WA0;
+            d.S.template topRows<NU>() = st.S;
+            d.S.template topRows<NU>().noalias() += WB_.transpose() * st.A;
+            d.C.template topRows<NG>() = st.C;
+            d.idxbx = st.idxbx;
+          }
         }
       } else {
         const auto& Z = Z_[cur_];
