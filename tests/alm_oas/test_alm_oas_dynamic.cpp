@@ -196,25 +196,23 @@ TEST(OnlineActiveSetStatus, IterationAndTimeLimits) {
 // Both solvers (OnlineActiveSet in both presets) within 5e-9 of the constructed optimum, so within 1e-8 of each
 // other and of the other dense solvers, which their folders check on the same construction and seeds.
 TEST(AlmOasAgreement, KnownOptimum) {
-  std::mt19937 rng(7u);
-  const int shapes[][3] = {{12, 3, 8}, {30, 18, 20}, {25, 4, 30}, {8, 0, 0}, {20, 0, 40}};
-  for (const auto& sh : shapes) {
+  std::mt19937 rng(legqp::test::kKnownOptimumSeed);
+  for (const auto& sh : legqp::test::kKnownOptimumShapes) {
     const int n = sh[0], neq = sh[1], nin = sh[2];
     Dyn qp(n, neq, nin);
     DynSol a(n, neq, nin), b(n, neq, nin), c(n, neq, nin);
     Alm alm(n, neq, nin, legqp::test::tight_alm(1e-10));
     Oas oas(n, neq, nin), oas_mpc(n, neq, nin, OasSettings::mpc());
     Eigen::VectorXd xstar;
-    for (int t = 0; t < 10; ++t) {
+    for (int t = 0; t < legqp::test::kKnownOptimumTrials; ++t) {
       SCOPED_TRACE(::testing::Message() << n << "x" << neq << "x" << nin << " trial " << t);
       legqp::test::random_qp_with_optimum(qp, xstar, rng);
       ASSERT_EQ(alm.solve(qp, a).status, Status::kSolved);
       ASSERT_EQ(oas.solve(qp, b).status, Status::kSolved);
       ASSERT_EQ(oas_mpc.solve(qp, c).status, Status::kSolved);
-      const double scale = std::max(1.0, xstar.lpNorm<Eigen::Infinity>());
-      EXPECT_LE((a.x - xstar).lpNorm<Eigen::Infinity>(), 5e-9 * scale);
-      EXPECT_LE((b.x - xstar).lpNorm<Eigen::Infinity>(), 5e-9 * scale);
-      EXPECT_LE((c.x - xstar).lpNorm<Eigen::Infinity>(), 5e-9 * scale);
+      EXPECT_LE(legqp::test::optimum_error(a.x, xstar), legqp::test::kKnownOptimumTol);
+      EXPECT_LE(legqp::test::optimum_error(b.x, xstar), legqp::test::kKnownOptimumTol);
+      EXPECT_LE(legqp::test::optimum_error(c.x, xstar), legqp::test::kKnownOptimumTol);
       EXPECT_LE(legqp::kkt_residual(qp, a).max(), 1e-8);
       EXPECT_LE(legqp::kkt_residual(qp, b).max(), 1e-8);
     }

@@ -31,13 +31,13 @@ TEST(AlmOasFixed, KnownOptimumAndNoAllocation) {
   for (int t = 0; t < 5; ++t) {
     SCOPED_TRACE(t);
     legqp::test::random_qp_with_optimum(qp, xstar, rng);
-    const double tol = 5e-9 * std::max(1.0, xstar.lpNorm<Eigen::Infinity>());
+    const double tol = legqp::test::kKnownOptimumTol;
     ASSERT_EQ(alm.solve(qp, sol).status, Status::kSolved);
-    EXPECT_LE((sol.x - xstar).lpNorm<Eigen::Infinity>(), tol);
+    EXPECT_LE(legqp::test::optimum_error(sol.x, xstar), tol);
     ASSERT_EQ(oas.solve(qp, sol).status, Status::kSolved);
-    EXPECT_LE((sol.x - xstar).lpNorm<Eigen::Infinity>(), tol);
+    EXPECT_LE(legqp::test::optimum_error(sol.x, xstar), tol);
     ASSERT_EQ(oas_mpc.solve(qp, sol).status, Status::kSolved);
-    EXPECT_LE((sol.x - xstar).lpNorm<Eigen::Infinity>(), tol);
+    EXPECT_LE(legqp::test::optimum_error(sol.x, xstar), tol);
   }
   legqp::test::random_qp(qp, rng);
   int solved = 0;

@@ -106,24 +106,22 @@ TEST(DasGiFiles, GoldfarbIdnaniQuadMpc) {
 // Both solvers on random QPs of several shapes: each within 5e-9 of the constructed optimum (so within 1e-8 of
 // each other, and of the other dense solvers, which the other folders check against the same construction).
 TEST(DasGiRandom, KnownOptimumBothSolvers) {
-  std::mt19937 rng(7u);
-  const int shapes[][3] = {{12, 3, 8}, {30, 18, 20}, {25, 4, 30}, {8, 0, 0}, {20, 0, 40}};
+  std::mt19937 rng(legqp::test::kKnownOptimumSeed);
   legqp::DualActiveSetSettings dset;
   dset.primal_tol = 1e-10;  // the comparison is at 1e-8; DAQP's 1e-6 would dominate it
-  for (const auto& sh : shapes) {
+  for (const auto& sh : legqp::test::kKnownOptimumShapes) {
     DynQp qp(sh[0], sh[1], sh[2]);
     DynSol s1(sh[0], sh[1], sh[2]), s2(sh[0], sh[1], sh[2]);
     Das das(sh[0], sh[1], sh[2], dset);
     Gi gi(sh[0], sh[1], sh[2]);
     Eigen::VectorXd xstar;
-    for (int t = 0; t < 10; ++t) {
+    for (int t = 0; t < legqp::test::kKnownOptimumTrials; ++t) {
       SCOPED_TRACE(::testing::Message() << sh[0] << "x" << sh[1] << "x" << sh[2] << " trial " << t);
       legqp::test::random_qp_with_optimum(qp, xstar, rng);
       ASSERT_EQ(das.solve(qp, s1).status, Status::kSolved);
       ASSERT_EQ(gi.solve(qp, s2).status, Status::kSolved);
-      const double scale = std::max(1.0, xstar.lpNorm<Eigen::Infinity>());
-      EXPECT_LE((s1.x - xstar).lpNorm<Eigen::Infinity>(), 5e-9 * scale);
-      EXPECT_LE((s2.x - xstar).lpNorm<Eigen::Infinity>(), 5e-9 * scale);
+      EXPECT_LE(legqp::test::optimum_error(s1.x, xstar), legqp::test::kKnownOptimumTol);
+      EXPECT_LE(legqp::test::optimum_error(s2.x, xstar), legqp::test::kKnownOptimumTol);
       expect_kkt(qp, s1, 1e-8);
       expect_kkt(qp, s2, 1e-8);
     }

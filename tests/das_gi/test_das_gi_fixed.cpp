@@ -37,9 +37,8 @@ TEST(DasGiFixed, KnownOptimumAndNoAllocation) {
     legqp::test::random_qp_with_optimum(qp, xstar, rng);
     ASSERT_EQ(das.solve(qp, s1).status, Status::kSolved);
     ASSERT_EQ(gi.solve(qp, s2).status, Status::kSolved);
-    const double scale = std::max(1.0, xstar.lpNorm<Eigen::Infinity>());
-    EXPECT_LE((s1.x - xstar).lpNorm<Eigen::Infinity>(), 5e-9 * scale);
-    EXPECT_LE((s2.x - xstar).lpNorm<Eigen::Infinity>(), 5e-9 * scale);
+    EXPECT_LE(legqp::test::optimum_error(s1.x, xstar), legqp::test::kKnownOptimumTol);
+    EXPECT_LE(legqp::test::optimum_error(s2.x, xstar), legqp::test::kKnownOptimumTol);
   }
   legqp::test::random_qp(qp, rng, true, 0.2);
   for (bool reuse : {false, true}) {

@@ -110,6 +110,20 @@ void random_qp_with_optimum(Qp& qp, X& xstar, std::mt19937& rng) {
   qp.g = grad;
 }
 
+/// The known-optimum check every dense solver's tests run: these shapes (nv, neq, nin), this seed and this many
+/// trials per shape, so that all solvers meet the same problems. Each must come within kKnownOptimumTol (relative to
+/// max(1, |x*|_inf)) of the optimum, hence within 2 kKnownOptimumTol = 1e-8 of every other solver.
+inline constexpr int kKnownOptimumShapes[5][3] = {{12, 3, 8}, {30, 18, 20}, {25, 4, 30}, {8, 0, 0}, {20, 0, 40}};
+inline constexpr unsigned kKnownOptimumSeed = 7u;
+inline constexpr int kKnownOptimumTrials = 10;
+inline constexpr double kKnownOptimumTol = 5e-9;
+
+/// |x - xstar|_inf / max(1, |xstar|_inf), the measure of the known-optimum checks.
+template <class X, class Y>
+double optimum_error(const X& x, const Y& xstar) {
+  return (x - xstar).template lpNorm<Eigen::Infinity>() / std::max(1.0, xstar.template lpNorm<Eigen::Infinity>());
+}
+
 /// Degenerate variant: rows tight at the feasible point x0, repeated rows, equal-sided rows, fixed variables, a
 /// repeated (consistent) equality, and a semidefinite H of random rank on every third problem (then all variables
 /// are boxed, so the problem stays bounded).
