@@ -8,24 +8,27 @@
 namespace legqp::test::wbc {
 namespace {
 
-// Known solver issues, reported to their owners rather than hidden by looser tolerances here:
-// - DualActiveSet: in the trot scenes its equality residual is 6e-8 (reduced) and 1e-6 (full), above 1e-9
-//   (cond(H) ~ 1e10: the joint accelerations of stance legs and the full form's torques carry only eps);
-//   with active torque limits it reports the full form primal infeasible.
-// - GoldfarbIdnani: with active torque bounds it reports the full form primal infeasible (ProxAlm and
-//   OnlineActiveSet solve it, and agree with the reduced form).
-LEGQP_WBC_BASIC_TESTS(GoldfarbIdnani, legqp::GoldfarbIdnani)
-LEGQP_WBC_TROT_TESTS(GoldfarbIdnani, legqp::GoldfarbIdnani)
-LEGQP_WBC_LIMIT_TESTS(GoldfarbIdnani, legqp::GoldfarbIdnani, Reduced)
+LEGQP_WBC_TESTS(GoldfarbIdnani, legqp::GoldfarbIdnani)
 #ifdef LEGQP_TEST_HAVE_DAS
-LEGQP_WBC_BASIC_TESTS(DualActiveSet, legqp::DualActiveSet)
+LEGQP_WBC_TESTS(DualActiveSet, legqp::DualActiveSet)
 #endif
 #ifdef LEGQP_TEST_HAVE_OAS
-LEGQP_WBC_BASIC_TESTS(OnlineActiveSet, legqp::OnlineActiveSet)
-LEGQP_WBC_TROT_TESTS(OnlineActiveSet, legqp::OnlineActiveSet)
-LEGQP_WBC_LIMIT_TESTS(OnlineActiveSet, legqp::OnlineActiveSet, Reduced)
-LEGQP_WBC_LIMIT_TESTS(OnlineActiveSet, legqp::OnlineActiveSet, Full)
+LEGQP_WBC_TESTS(OnlineActiveSet, legqp::OnlineActiveSet)
 #endif
 
 }  // namespace
+
+bool reference_solution(const Go2Input& in, const legqp::WbcSettings& s, bool full, Eigen::VectorXd& x) {
+  if (full) {
+    auto wbc = make_wbc<FullTsid<legqp::GoldfarbIdnani>>(s);
+    if (!wbc->step(in).ok()) return false;
+    x = wbc->solution().x;
+  } else {
+    auto wbc = make_wbc<ReducedTsid<legqp::GoldfarbIdnani>>(s);
+    if (!wbc->step(in).ok()) return false;
+    x = wbc->solution().x;
+  }
+  return true;
+}
+
 }  // namespace legqp::test::wbc

@@ -3,31 +3,21 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
 // ReducedTsid and FullTsid with the other dense solvers (proximal ALM, interior point, ADMM), checked against
-// Goldfarb-Idnani.
+// Goldfarb-Idnani (reference_solution, instantiated in test_tsid_active_set.cpp only).
 #include "tsid_checks.hpp"
 
 namespace legqp::test::wbc {
 namespace {
 
 #ifdef LEGQP_TEST_HAVE_ALM
-LEGQP_WBC_BASIC_TESTS(ProxAlm, legqp::ProxAlm)
-LEGQP_WBC_TROT_TESTS(ProxAlm, legqp::ProxAlm)
-LEGQP_WBC_LIMIT_TESTS(ProxAlm, legqp::ProxAlm, Reduced)
-LEGQP_WBC_LIMIT_TESTS(ProxAlm, legqp::ProxAlm, Full)
+LEGQP_WBC_TESTS(ProxAlm, legqp::ProxAlm)
 #endif
 #ifdef LEGQP_TEST_HAVE_IPM
-LEGQP_WBC_BASIC_TESTS(DenseIpm, legqp::DenseIpm)
-LEGQP_WBC_TROT_TESTS(DenseIpm, legqp::DenseIpm)
-// Not the torque-limit scene: with tolerances 1e-10 and active torque limits DenseIpm stops at max_iterations
-// (1e5 iterations, reported to its owner).
+LEGQP_WBC_TESTS(DenseIpm, legqp::DenseIpm)
 #endif
 #ifdef LEGQP_TEST_HAVE_ADMM
-LEGQP_WBC_BASIC_TESTS(DenseAdmm, legqp::DenseAdmm)
-LEGQP_WBC_TROT_TESTS(DenseAdmm, legqp::DenseAdmm)
-LEGQP_WBC_LIMIT_TESTS(DenseAdmm, legqp::DenseAdmm, Reduced)
-LEGQP_WBC_LIMIT_TESTS(DenseAdmm, legqp::DenseAdmm, Full)
+LEGQP_WBC_TESTS(DenseAdmm, legqp::DenseAdmm)
 #endif
-
 
 }  // namespace
 }  // namespace legqp::test::wbc

@@ -23,6 +23,23 @@ static_assert(FullTsid<legqp::GoldfarbIdnani>::kNx == 42 && FullTsid<legqp::Gold
               FullTsid<legqp::GoldfarbIdnani>::kNin == 16);
 static_assert(std::is_same_v<ReducedTsid<legqp::GoldfarbIdnani>::Problem, legqp::DenseQp<30, 18, 28>>);
 
+// The scene in which the torque limits bind: limits at a quarter of the URDF's and an aggressive body reference.
+inline legqp::WbcSettings limit_settings() {
+  legqp::WbcSettings s;
+  s.effort_scale = 0.25;
+  return s;
+}
+inline Go2Input limit_input() {
+  Go2Input in = legqp::test::trot_input();
+  in.a_ff << 0.0, 0.0, 20.0, 0.0, 0.0, 0.0;
+  return in;
+}
+
+// Goldfarb-Idnani's WBC solution (the paper controller's solver), the reference of the agreement checks.
+// Defined once, in test_tsid_active_set.cpp, so that the other TU does not instantiate GoldfarbIdnani again.
+// False when Goldfarb-Idnani did not solve.
+bool reference_solution(const Go2Input& in, const legqp::WbcSettings& s, bool full, Eigen::VectorXd& x);
+
 template <class Wbc>
 std::unique_ptr<Wbc> make_wbc(legqp::WbcSettings s = {}) {
   typename Wbc::SolverSettings ss;
@@ -104,19 +121,12 @@ void trot_swing_legs() {
 // Limits at a quarter of the URDF's and an aggressive body reference: the torque limits must become active.
 template <class Wbc>
 void torque_limits_bind() {
-  legqp::WbcSettings s;
-  s.effort_scale = 0.25;
-  Go2Input in = legqp::test::trot_input();
-  in.a_ff << 0.0, 0.0, 20.0, 0.0, 0.0, 0.0;
-  auto wbc = make_wbc<Wbc>(s);
+  const Go2Input in = limit_input();
+  auto wbc = make_wbc<Wbc>(limit_settings());
   wbc->step(in);
   check_physics(*wbc, in, 0.25, "limits");
   const Vec<12> tmax = 0.25 * Go2Dynamics::effort_limits();
   EXPECT_NEAR((wbc->output().tau.cwiseAbs().cwiseQuotient(tmax)).maxCoeff(), 1.0, 1e-7);
-  // Both forms describe the same problem: compare with the other form under Goldfarb-Idnani's reduced form.
-  auto ref = make_wbc<ReducedTsid<legqp::GoldfarbIdnani>>(s);
-  ASSERT_TRUE(ref->step(in).ok());
-  EXPECT_LT((wbc->output().tau - ref->output().tau).cwiseAbs().maxCoeff(), 1e-5);
 }
 
 template <template <class> class S>
@@ -152,33 +162,46 @@ void reports_build_and_solve_time_and_bad_input() {
   EXPECT_EQ(red->output().tau.norm(), 0.0);
 }
 
-// Same WBC solution from every solver (compared with Goldfarb-Idnani, the paper controller's solver).
+// Same WBC solution from every solver, both forms, every scene (compared with Goldfarb-Idnani).
 template <template <class> class S>
 void agrees_with_reference_solver() {
-  auto ref_r = make_wbc<ReducedTsid<legqp::GoldfarbIdnani>>();
-  auto ref_f = make_wbc<FullTsid<legqp::GoldfarbIdnani>>();
   auto red = make_wbc<ReducedTsid<S>>();
   auto full = make_wbc<FullTsid<S>>();
-  for (const Go2Input& in : {legqp::test::standing_input(), legqp::test::trot_input(), legqp::test::trot_input(1.0)}) {
-    ASSERT_TRUE(ref_r->step(in).ok());
-    ASSERT_TRUE(ref_f->step(in).ok());
-    ASSERT_TRUE(red->step(in).ok());
-    ASSERT_TRUE(full->step(in).ok());
-    EXPECT_LT((red->solution().x - ref_r->solution().x).cwiseAbs().maxCoeff(), 1e-6);
-    EXPECT_LT((full->solution().x - ref_f->solution().x).cwiseAbs().maxCoeff(), 1e-6);
+  auto red_lim = make_wbc<ReducedTsid<S>>(limit_settings());
+  auto full_lim = make_wbc<FullTsid<S>>(limit_settings());
+  struct Scene {
+    Go2Input in;
+    legqp::WbcSettings s;
+    bool limits;
+  };
+  const Scene scenes[] = {{legqp::test::standing_input(), {}, false},
+                          {legqp::test::trot_input(), {}, false},
+                          {legqp::test::trot_input(1.0), {}, false},
+                          {limit_input(), limit_settings(), true}};
+  int n = 0;
+  for (const Scene& sc : scenes) {
+    Eigen::VectorXd xr, xf;
+    ASSERT_TRUE(reference_solution(sc.in, sc.s, false, xr)) << "scene " << n;
+    ASSERT_TRUE(reference_solution(sc.in, sc.s, true, xf)) << "scene " << n;
+    auto& r = sc.limits ? *red_lim : *red;
+    auto& f = sc.limits ? *full_lim : *full;
+    ASSERT_TRUE(r.step(sc.in).ok()) << "scene " << n << ": " << legqp::to_string(r.output().info.status);
+    ASSERT_TRUE(f.step(sc.in).ok()) << "scene " << n << ": " << legqp::to_string(f.output().info.status);
+    EXPECT_LT((r.solution().x - xr).cwiseAbs().maxCoeff(), 1e-6) << "reduced, scene " << n;
+    EXPECT_LT((f.solution().x - xf).cwiseAbs().maxCoeff(), 1e-6) << "full, scene " << n;
+    ++n;
   }
 }
 
-// Every solver: the standing case, allocation, timing and bad input.
-#define LEGQP_WBC_BASIC_TESTS(Name, Solver)                                                           \
-  TEST(Wbc_##Name, StandingReducedAndFullGiveSameTorques) { standing_forms_agree<Solver>(); }        \
-  TEST(Wbc_##Name, NoHeapAllocationPerCycle) { no_allocation_per_cycle<Solver>(); }                  \
+// Every check for one dense solver: standing (forms agree), trot (swing legs, dynamics, limits), torque limits
+// binding in both forms, the same solution as Goldfarb-Idnani everywhere, no allocation, timing, bad input.
+#define LEGQP_WBC_TESTS(Name, Solver)                                                                       \
+  TEST(Wbc_##Name, StandingReducedAndFullGiveSameTorques) { standing_forms_agree<Solver>(); }              \
+  TEST(Wbc_##Name, TrotSwingForcesZeroDynamicsAndLimitsHold) { trot_swing_legs<Solver>(); }                \
+  TEST(Wbc_##Name, TorqueLimitsBindAndHoldReduced) { torque_limits_bind<ReducedTsid<Solver>>(); }          \
+  TEST(Wbc_##Name, TorqueLimitsBindAndHoldFull) { torque_limits_bind<FullTsid<Solver>>(); }                \
+  TEST(Wbc_##Name, SameSolutionAsGoldfarbIdnaniEveryScene) { agrees_with_reference_solver<Solver>(); }     \
+  TEST(Wbc_##Name, NoHeapAllocationPerCycle) { no_allocation_per_cycle<Solver>(); }                        \
   TEST(Wbc_##Name, ReportsTimesAndRejectsNaN) { reports_build_and_solve_time_and_bad_input<Solver>(); }
-// Moving robot, two swing legs: 1e-9 on the dynamics and the same solution as Goldfarb-Idnani.
-#define LEGQP_WBC_TROT_TESTS(Name, Solver)                                                        \
-  TEST(Wbc_##Name, TrotSwingForcesZeroDynamicsAndLimitsHold) { trot_swing_legs<Solver>(); }      \
-  TEST(Wbc_##Name, SameSolutionAsGoldfarbIdnani) { agrees_with_reference_solver<Solver>(); }
-#define LEGQP_WBC_LIMIT_TESTS(Name, Solver, Form) \
-  TEST(Wbc_##Name, TorqueLimitsBindAndHold##Form) { torque_limits_bind<Form##Tsid<Solver>>(); }
 
 }  // namespace legqp::test::wbc

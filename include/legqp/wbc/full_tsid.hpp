@@ -24,31 +24,21 @@ using FullTsidQp = DenseQp<TreeTopology<Robot>::kNv + TreeTopology<Robot>::kNj +
 /// \brief Full TSID whole-body controller, DenseQp<nv + nj + 3 nf, nv + 3 nf, 4 nf> (42, 30, 16 for the Go2),
 /// solved by `Solver<DenseQp<...>>` (any legqp dense solver). Accessors come from detail::TsidBase.
 template <template <class> class Solver, class Robot = Go2>
-class FullTsid : public detail::TsidBase<Robot, detail::FullTsidQp<Robot>, Solver<detail::FullTsidQp<Robot>>> {
-  using Base = detail::TsidBase<Robot, detail::FullTsidQp<Robot>, Solver<detail::FullTsidQp<Robot>>>;
+class FullTsid : public detail::TsidBase<FullTsid<Solver, Robot>, Robot, detail::FullTsidQp<Robot>,
+                              Solver<detail::FullTsidQp<Robot>>> {
+  using Base = detail::TsidBase<FullTsid<Solver, Robot>, Robot, detail::FullTsidQp<Robot>,
+                              Solver<detail::FullTsidQp<Robot>>>;
 
  public:
   using typename Base::Dyn;
   using typename Base::Input;
   using typename Base::Output;
-  using typename Base::SolverSettings;
   static constexpr int kNv = Dyn::kNv, kNj = Dyn::kNj, kNf = Dyn::kNf;
-  static constexpr int kNx = kNv + kNj + 3 * kNf;  ///< QP variables
-  static constexpr int kNeq = kNv + 3 * kNf;       ///< equality rows
-  static constexpr int kNin = 4 * kNf;             ///< inequality rows
   static constexpr int kTauCol = kNv, kFCol = kNv + kNj;
   static constexpr double kDefaultRegularization = 1e-8;  ///< ARC-OPT's eps for this form
   static_assert(solver_traits<Solver>::accepts_dense, "FullTsid needs a dense solver (one that takes DenseQp)");
 
-  /// A negative `settings.regularization` means kDefaultRegularization.
-  explicit FullTsid(const WbcSettings& settings = {}, const SolverSettings& solver_settings = {})
-      : Base(settings, solver_settings) {}
-
-  /// One cycle: build the QP at the input and solve it. Returns the output (also in output()).
-  const Output& step(const Input& in, WarmStart ws = WarmStart::kNone) noexcept {
-    build(in);
-    return solve(ws);
-  }
+  using Base::Base;  // (const WbcSettings& = {}, const SolverSettings& = {})
 
   /// Evaluates the dynamics and assembles the QP (timed into output().build_time_s).
   void build(const Input& in) noexcept {

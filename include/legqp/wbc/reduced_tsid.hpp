@@ -29,30 +29,20 @@ using ReducedTsidQp = DenseQp<TreeTopology<Robot>::kNv + 3 * TreeTopology<Robot>
 /// settings, dynamics) come from detail::TsidBase.
 template <template <class> class Solver, class Robot = Go2>
 class ReducedTsid
-    : public detail::TsidBase<Robot, detail::ReducedTsidQp<Robot>, Solver<detail::ReducedTsidQp<Robot>>> {
-  using Base = detail::TsidBase<Robot, detail::ReducedTsidQp<Robot>, Solver<detail::ReducedTsidQp<Robot>>>;
+    : public detail::TsidBase<ReducedTsid<Solver, Robot>, Robot, detail::ReducedTsidQp<Robot>,
+                              Solver<detail::ReducedTsidQp<Robot>>> {
+  using Base = detail::TsidBase<ReducedTsid<Solver, Robot>, Robot, detail::ReducedTsidQp<Robot>,
+                              Solver<detail::ReducedTsidQp<Robot>>>;
 
  public:
   using typename Base::Dyn;
   using typename Base::Input;
   using typename Base::Output;
-  using typename Base::SolverSettings;
   static constexpr int kNv = Dyn::kNv, kNj = Dyn::kNj, kNf = Dyn::kNf;
-  static constexpr int kNx = kNv + 3 * kNf;   ///< QP variables
-  static constexpr int kNeq = 6 + 3 * kNf;    ///< equality rows
-  static constexpr int kNin = kNj + 4 * kNf;  ///< inequality rows
   static constexpr double kDefaultRegularization = 1e-7;  ///< ARC-OPT's eps for this form
   static_assert(solver_traits<Solver>::accepts_dense, "ReducedTsid needs a dense solver (one that takes DenseQp)");
 
-  /// A negative `settings.regularization` means kDefaultRegularization.
-  explicit ReducedTsid(const WbcSettings& settings = {}, const SolverSettings& solver_settings = {})
-      : Base(settings, solver_settings) {}
-
-  /// One cycle: build the QP at the input, solve it, recover torques. Returns the output (also in output()).
-  const Output& step(const Input& in, WarmStart ws = WarmStart::kNone) noexcept {
-    build(in);
-    return solve(ws);
-  }
+  using Base::Base;  // (const WbcSettings& = {}, const SolverSettings& = {})
 
   /// Evaluates the dynamics and assembles the QP (timed into output().build_time_s).
   void build(const Input& in) noexcept {

@@ -41,6 +41,17 @@ struct WbcSettings {
   double variable_bound = 1e4;
   /// Scale of the effort limits (1 = URDF's). The torque rows use it in both forms.
   double effort_scale = 1.0;
+  /// legqp, not dfki-quad: the cost (tasks and eps I) is divided by the body task's largest squared weight
+  /// (the primary task at unit weight), so that H and the multipliers are O(1) to O(10) and the solvers'
+  /// absolute tolerances mean what they mean elsewhere. A positive factor on the whole cost leaves the
+  /// minimiser unchanged.
+  bool normalize_cost = true;
+  /// legqp, not dfki-quad: rho of rho/2 |A x - b|^2 added to the (normalised) cost over all equality rows. It
+  /// is zero on the feasible set, so minimiser and multipliers are unchanged, but it gives curvature to the
+  /// directions that only eps I weighs (stance-leg joint accelerations, swing-foot forces, the full form's
+  /// torques): without it cond(H) ~ 1e11, which skews the H^-1 metric in which the dual active-set methods
+  /// judge linear dependence (see docs/wbc.md). 0: ARC-OPT's cost exactly.
+  double equality_penalty = 1.0;
 };
 
 /// \brief One WBC cycle's input: measured state, contact set and the references from MPC and swing controller.
@@ -200,12 +211,14 @@ void set_variable_box(Qp& qp, double b) noexcept {
   qp.ub.setConstant(v);
 }
 
-/// State and calls both TSID forms share: the QP, its solver and solution, the timed build start and solve.
-template <class Robot, class Qp, class QpSolverT>
+/// State and calls both TSID forms share: the QP, its solver and solution, the timed build start and solve,
+/// the constructor and step(). `Derived` (ReducedTsid, FullTsid) supplies build(in) and solve(ws).
+template <class Derived, class Robot, class Qp, class QpSolverT>
 class TsidBase {
  public:
   using Dyn = FloatingBaseDynamics<Robot>;
   static constexpr int kNv = Dyn::kNv, kNj = Dyn::kNj, kNf = Dyn::kNf;
+  static constexpr int kNx = Qp::kNv, kNeq = Qp::kNeq, kNin = Qp::kNin;  ///< QP variables, equality, inequality rows
   using Problem = Qp;
   using QpSolverType = QpSolverT;
   using Solution = typename QpSolverType::Solution;
@@ -213,6 +226,17 @@ class TsidBase {
   using Input = WbcInput<Robot>;
   using Output = WbcOutput<Robot>;
   static_assert(QpSolver<QpSolverType>, "Solver<DenseQp<...>> does not meet the legqp::QpSolver contract");
+
+  /// A negative `settings.regularization` means the form's kDefaultRegularization.
+  explicit TsidBase(const WbcSettings& settings = {}, const SolverSettings& solver_settings = {})
+      : settings_(settings), solver_(Qp::kNv, Qp::kNeq, Qp::kNin, solver_settings) {}
+
+  /// One cycle: build the QP at the input and solve it. Returns the output (also in output()).
+  const Output& step(const Input& in, WarmStart ws = WarmStart::kNone) noexcept {
+    Derived& self = static_cast<Derived&>(*this);
+    self.build(in);
+    return self.solve(ws);
+  }
 
   [[nodiscard]] const Output& output() const noexcept { return out_; }
   [[nodiscard]] const Problem& qp() const noexcept { return qp_; }
@@ -223,9 +247,6 @@ class TsidBase {
   [[nodiscard]] const Dyn& dynamics() const noexcept { return terms_.dynamics(); }
 
  protected:
-  TsidBase(const WbcSettings& settings, const SolverSettings& solver_settings)
-      : settings_(settings), solver_(Qp::kNv, Qp::kNeq, Qp::kNin, solver_settings) {}
-
   /// Dynamics at the input, QP cleared, task costs and eps I (eps < 0 in the settings: default_eps).
   void start_build(const Input& in, int fcol, double default_eps) noexcept {
     build_clock_.restart();
@@ -238,7 +259,23 @@ class TsidBase {
     qp_.H.diagonal().array() += settings_.regularization < 0.0 ? default_eps : settings_.regularization;
     contact_ = in.contact;
   }
-  void finish_build() noexcept { out_.build_time_s = build_clock_.elapsed(); }
+
+  /// Cost normalisation and equality penalty (WbcSettings), once A and b are complete; stops the build clock.
+  void finish_build() noexcept {
+    if (settings_.normalize_cost) {
+      const double wb = settings_.body_weight.cwiseAbs().maxCoeff();
+      if (wb > 0.0) {
+        const double c = 1.0 / (wb * wb);
+        qp_.H *= c;
+        qp_.g *= c;
+      }
+    }
+    if (settings_.equality_penalty > 0.0) {
+      qp_.H.noalias() += settings_.equality_penalty * (qp_.A.transpose() * qp_.A);
+      qp_.g.noalias() -= settings_.equality_penalty * (qp_.A.transpose() * qp_.b);
+    }
+    out_.build_time_s = build_clock_.elapsed();
+  }
 
   /// Timed solve; fills nudot and f (swing feet exactly zero). False, with zero outputs, when not solved.
   bool solve_qp(WarmStart ws, int fcol) noexcept {
