@@ -82,21 +82,20 @@ TEST(DenseIpmMpc, CondensedN10MatchesHpipm) {
 // Random QPs with a known optimum (the construction and seeds the das_gi and alm_oas tests use): DenseIpm at tight
 // tolerances within 5e-9 of it, so within 1e-8 of the four active-set / ALM solvers.
 TEST(DenseIpmRandom, KnownOptimum) {
-  std::mt19937 rng(7u);
-  const int shapes[][3] = {{12, 3, 8}, {30, 18, 20}, {25, 4, 30}, {8, 0, 0}, {20, 0, 40}};
+  std::mt19937 rng(legqp::test::kKnownOptimumSeed);
   IpmSettings s = IpmSettings::for_mode(IpmMode::kRobust);
   s.tol_stat = s.tol_eq = s.tol_ineq = s.tol_comp = 1e-10;
-  for (const auto& sh : shapes) {
+  for (const auto& sh : legqp::test::kKnownOptimumShapes) {
     DynQp qp(sh[0], sh[1], sh[2]);
     DynSol sol(sh[0], sh[1], sh[2]);
     DenseIpm<DynQp> ipm(sh[0], sh[1], sh[2], s);
     Eigen::VectorXd xstar;
-    for (int t = 0; t < 10; ++t) {
+    for (int t = 0; t < legqp::test::kKnownOptimumTrials; ++t) {
       SCOPED_TRACE(::testing::Message() << sh[0] << "x" << sh[1] << "x" << sh[2] << " trial " << t);
       legqp::test::random_qp_with_optimum(qp, xstar, rng);
       const auto info = ipm.solve(qp, sol);
       ASSERT_EQ(info.status, Status::kSolved) << legqp::to_string(info.status) << " it " << info.iterations;
-      EXPECT_LE((sol.x - xstar).lpNorm<Eigen::Infinity>(), 5e-9 * std::max(1.0, xstar.lpNorm<Eigen::Infinity>()));
+      EXPECT_LE(legqp::test::optimum_error(sol.x, xstar), legqp::test::kKnownOptimumTol);
       EXPECT_LE(legqp::kkt_residual(qp, sol).max(), 1e-8);
     }
   }
