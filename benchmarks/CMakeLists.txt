@@ -8,3 +8,8 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/include/legqp/solvers/ocp/riccati_ipm.hpp)
   target_compile_definitions(legqp_bench_ocp PRIVATE LEGQP_SHARED_DIR="${LEGQP_SHARED_DIR}")
   legqp_target_warnings(legqp_bench_ocp)
 endif()
+
+# The paper's Fig. 5: whole-body controller time per cycle (build + solve) for every dense solver, both forms.
+add_executable(legqp_bench_wbc bench_wbc.cpp)
+target_link_libraries(legqp_bench_wbc PRIVATE legqp::legqp benchmark::benchmark)
+legqp_target_warnings(legqp_bench_wbc)
