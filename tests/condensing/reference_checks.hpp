@@ -38,7 +38,7 @@ struct Reference {
   }
 };
 
-legqp::IpmSettings balance() { return legqp::IpmSettings::for_mode(legqp::IpmMode::kBalance); }
+inline legqp::IpmSettings balance() { return legqp::IpmSettings::for_mode(legqp::IpmMode::kBalance); }
 
 template <int N, class Cond>
 void check_partial_solve(const Reference<N>& ref, Cond& cond_, typename Cond::Target& cqp_);
