@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "../tests/wbc/wbc_fixtures.hpp"
+#include "../tools/solver_registry.hpp"
 #include "legqp/qp/kkt.hpp"
 
 namespace {
@@ -33,18 +34,8 @@ struct Row {
   std::string fail_status;  // status of the last cycle that was not solved
 };
 
-struct Stats {
-  double median = 0.0, p90 = 0.0;
-};
-Stats stats_of(std::vector<double> v) {
-  Stats s;
-  if (v.empty()) return s;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  s.median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-  s.p90 = v[std::min(n - 1, static_cast<std::size_t>(0.9 * static_cast<double>(n)))];
-  return s;
-}
+// Median and p90 as in the MPC table (tools/solver_registry.hpp).
+legqp::tools::SampleStats stats_of(std::vector<double> v) { return legqp::tools::sample_stats(v); }
 
 /// Inputs of consecutive control cycles. Standing: the same state every cycle. Trot: 2 ms steps of a moving
 /// base, the stance pair switching every 75 cycles (half of a 0.3 s gait cycle).
@@ -137,7 +128,7 @@ void print_table() {
               "build med/p90", "solve med/p90", "total med/p90", "iters", "kkt_max", "failed (last status)");
   for (const auto& r : g_rows) {
     if (r->total_us.empty()) continue;
-    const Stats b = stats_of(r->build_us), s = stats_of(r->solve_us), t = stats_of(r->total_us);
+    const auto b = stats_of(r->build_us), s = stats_of(r->solve_us), t = stats_of(r->total_us);
     std::printf("%-16s %-8s %-6s %-5s %5.1f/%6.1f %5.1f/%6.1f %5.1f/%6.1f %6.0f %9.1e %d/%zu %s\n", r->solver.c_str(),
                 r->form.c_str(), r->scene.c_str(), r->start.c_str(), b.median, b.p90, s.median, s.p90, t.median,
                 t.p90, stats_of(r->iters).median, r->kkt_max, r->failed, r->total_us.size(), r->fail_status.c_str());
