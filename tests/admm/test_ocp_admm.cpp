@@ -52,6 +52,8 @@ void check_reference(const std::string& file, double obj_ref) {
   EXPECT_NEAR(legqp::objective(*qp, *sol), obj_ref, 1e-6 * std::abs(obj_ref));
   EXPECT_LE(res.max(), 1e-6) << "stat " << res.stat << " eq " << res.eq << " ineq " << res.ineq << " comp "
                              << res.comp << " polished " << solver->polished() << " it " << info.iterations;
+  // The polish must take (its proximal term is centred on the ADMM point, not on 0).
+  EXPECT_TRUE(solver->polished());
 }
 
 }  // namespace

@@ -849,11 +849,13 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
       for_each_step([&](int, auto cur, auto) { std::get<0>(cur).bt = std::get<0>(cur).b; }, w_);
       ++info.factorizations;
       if (!factorize(fac_pol_, delta, true)) return restore_admm_point();
-      // Regularised solve: (P + delta I + rows_a' rows_a / delta) x = -q + rows_a' target / delta.
+      // Regularised solve: (P + delta I + rows_a' rows_a / delta) x = -q + delta x_admm + rows_a' target / delta.
+      // The proximal term is centred on the ADMM point: centred on 0 it pulls x toward the origin and the
+      // polished point breaks rows that were guessed inactive.
       for_each_stage(
           [&](int, auto& w) {
-            w.gu = w.r;
-            w.gx = w.q;
+            w.gu = w.r - delta * w.u_prev;
+            w.gx = w.q - delta * w.x_prev;
             w.tmp = w.rho_p.cwiseProduct(w.target);
             rows_apply_t(w, w.tmp, -1.0, w.gu, w.gx);
           },
