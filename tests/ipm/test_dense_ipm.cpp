@@ -113,16 +113,10 @@ TEST(DenseIpmStatus, InfeasibleAndUnbounded) {
       return info.status;
     };
     EXPECT_EQ(status(legqp::test::infeasible_rows_qp()), Status::kPrimalInfeasible);
-    // Known gap of DenseIpm (reported; dense_ipm.hpp is not this file's to change): contradictory equalities and an
-    // unbounded problem run into the iteration limit instead of kPrimalInfeasible / kDualInfeasible. The promise
-    // kept is that neither is reported solved.
-    const Status eq = status(legqp::test::infeasible_equalities_qp());
-    const Status unb = status(legqp::test::unbounded_qp());
-    EXPECT_NE(eq, Status::kSolved);
-    EXPECT_NE(unb, Status::kSolved);
-    if (eq != Status::kPrimalInfeasible || unb != Status::kDualInfeasible)
-      std::printf("note: DenseIpm gives %s on inconsistent equalities, %s on an unbounded problem\n",
-                  std::string(legqp::to_string(eq)).c_str(), std::string(legqp::to_string(unb)).c_str());
+    // Contradictory (rank-deficient) equalities: a Farkas certificate in y, not a numerical failure.
+    EXPECT_EQ(status(legqp::test::infeasible_equalities_qp()), Status::kPrimalInfeasible);
+    // Unbounded along x2 + x3 with a singular Hessian: a recession direction of the iterate.
+    EXPECT_EQ(status(legqp::test::unbounded_qp()), Status::kDualInfeasible);
   }
 }
 
@@ -322,3 +316,60 @@ TEST(DenseIpmWarmStart, PerturbedProblemNeedsFewerIterations) {
 }
 
 }  // namespace
+
+// A slowly changing sequence (the gradient drifts, the constraints stay, so every problem is feasible and strictly
+// convex), each problem warm-started from the previous solution as a WBC loop does. A primal-dual warm start puts
+// the slacks and multipliers of the active sides at the previous, nearly complementary values: the solver must push
+// them off the boundary rather than fail on the first Newton step.
+TEST(DenseIpmWarmStart, SlowlyChangingSequenceWithActiveBounds) {
+  std::mt19937 rng(29u);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  constexpr int nv = 30, neq = 18, nin = 28;
+  int solved[3] = {0, 0, 0}, iters[3] = {0, 0, 0}, total = 0;
+  for (int seq = 0; seq < 6; ++seq) {
+    DynQp qp(nv, neq, nin);
+    Eigen::VectorXd xstar(nv);
+    legqp::test::random_qp_with_optimum(qp, xstar, rng);
+    DenseIpm<DynQp> ipm(nv, neq, nin);  // default settings
+    DynSol sols[3] = {DynSol(nv, neq, nin), DynSol(nv, neq, nin), DynSol(nv, neq, nin)};
+    for (int k = 0; k < 20; ++k) {
+      for (int i = 0; i < nv; ++i) qp.g[i] += 0.02 * nd(rng);
+      const WarmStart modes[3] = {WarmStart::kNone, k > 0 ? WarmStart::kPrimal : WarmStart::kNone,
+                                  k > 0 ? WarmStart::kPrimalDual : WarmStart::kNone};
+      ++total;
+      for (int j = 0; j < 3; ++j) {
+        const auto info = ipm.solve(qp, sols[j], modes[j]);
+        EXPECT_NE(info.status, Status::kNumericalFailure) << "sequence " << seq << " step " << k << " mode " << j;
+        EXPECT_TRUE(sols[j].all_finite());
+        if (info.status == Status::kSolved) {
+          ++solved[j];
+          EXPECT_LE(legqp::kkt_residual(qp, sols[j]).max(), 1e-5);
+        }
+        iters[j] += info.iterations;
+      }
+    }
+  }
+  for (int j = 0; j < 3; ++j) EXPECT_GE(solved[j], total * 9 / 10) << "mode " << j;
+  EXPECT_LT(iters[2], iters[0]);
+}
+
+// A tolerance below what double precision allows on these problems: the solver stops with the best iterate it
+// has and says the limit was hit, never kNumericalFailure, and that iterate is still accurate.
+TEST(DenseIpmRandom, UnreachableToleranceIsNotANumericalFailure) {
+  std::mt19937 rng(31u);
+  constexpr int nv = 30, neq = 18, nin = 28;
+  IpmSettings s = IpmSettings::for_mode(IpmMode::kSpeed);
+  s.tol_stat = s.tol_eq = s.tol_ineq = s.tol_comp = 1e-11;
+  DenseIpm<DynQp> ipm(nv, neq, nin, s);
+  for (int t = 0; t < 10; ++t) {
+    DynQp qp(nv, neq, nin);
+    Eigen::VectorXd xstar(nv);
+    legqp::test::random_qp_with_optimum(qp, xstar, rng);
+    DynSol sol(nv, neq, nin);
+    const auto info = ipm.solve(qp, sol);
+    EXPECT_TRUE(info.status == Status::kSolved || info.status == Status::kMaxIterations)
+        << legqp::to_string(info.status);
+    ASSERT_TRUE(sol.all_finite());
+    EXPECT_LE(legqp::kkt_residual(qp, sol).max(), 1e-6);
+  }
+}

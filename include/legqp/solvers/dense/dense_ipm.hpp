@@ -126,7 +126,8 @@ class DenseIpm {
     info.objective = objective(qp, sol.x);
     compute_kkt(qp, sol, info);
     if (st == Status::kSolved && !sol.all_finite()) st = Status::kNumericalFailure;
-    if (st != Status::kSolved && looks_infeasible()) st = Status::kPrimalInfeasible;
+    if ((st == Status::kMaxIterations || st == Status::kNumericalFailure) && looks_infeasible())
+      st = Status::kPrimalInfeasible;
     info.status = st;
     info.solve_time_s = clock.elapsed();
     return info;
@@ -147,6 +148,7 @@ class DenseIpm {
   void ipm_step_lengths(double& ap, double& ad) const noexcept { step_lengths(ap, ad); }
   double ipm_trial_mu(double ap, double ad) const noexcept { return trial_mu(ap, ad); }
   void ipm_store_corr() noexcept { corr_ = dt_.cwiseProduct(dlam_); }
+  Status ipm_infeasibility() noexcept { return certificate(*qp_); }
   void ipm_update(double ap, double ad) noexcept {
     x_ += ap * dx_;
     y_ += ad * dy_;
@@ -205,6 +207,14 @@ class DenseIpm {
       }
     }
     for (int i = 0; i < 2 * nh_; ++i) num_sides_ += mask_[i] != 0.0 ? 1 : 0;
+    // Data scales for the certificate tolerances.
+    scale_rows_ = 1.0;
+    if (nv_ > 0 && neq_ > 0) scale_rows_ += qp.A.cwiseAbs().maxCoeff();
+    if (nv_ > 0 && nin_ > 0) scale_rows_ += qp.C.cwiseAbs().maxCoeff();
+    scale_rhs_ = 1.0;
+    for (int e = 0; e < neq_; ++e) scale_rhs_ = std::max(scale_rhs_, std::abs(qp.b[e]));
+    for (int i = 0; i < 2 * nh_; ++i)
+      if (mask_[i] != 0.0) scale_rhs_ = std::max(scale_rhs_, std::abs(i < nh_ ? lo_[i] : up_[i - nh_]));
     return feasible;
   }
 
@@ -272,10 +282,15 @@ class DenseIpm {
       init_slacks(false);
       return;
     }
+    // The previous solution is complementary to the tolerance: slacks and multipliers of its active sides sit at
+    // ~1e-10, where the first Newton step of the new problem divides by them and the barrier terms span more than
+    // the working precision. Pushing both to sqrt(tol_comp) (each pair then starts no more complementary than the
+    // tolerance asks) keeps the step well defined and still starts next to the new solution.
+    const double floor = std::max(settings_.warm_floor, std::sqrt(settings_.tol_comp));
     constraint_values(*qp_, x_);
     for (int i = 0; i < nh_; ++i) {
-      set_side(i, v_[i] - lo_[i], settings_.warm_floor, 0.0, true);
-      set_side(nh_ + i, up_[i] - v_[i], settings_.warm_floor, 0.0, true);
+      set_side(i, v_[i] - lo_[i], floor, 0.0, true);
+      set_side(nh_ + i, up_[i] - v_[i], floor, 0.0, true);
     }
   }
 
@@ -359,7 +374,7 @@ class DenseIpm {
       M_.col(j).setZero();
       M_(j, j) = 1.0;
     }
-    const detail::CholResult r = detail::cholesky_lower_cols(M_, nv_);
+    const detail::CholResult r = detail::cholesky_lower_cols(M_, nv_, 1e-9, barrier ? 1e-24 : 1e-14);
     schur_ok_ = true;
     if (r != detail::CholResult::kOk || neq_ == 0) return r;
     // Z = L^{-1} A_free', S = Z'Z.
@@ -367,11 +382,15 @@ class DenseIpm {
       for (int j = 0; j < nv_; ++j) Z_(j, e) = fixed_[j] != 0.0 ? 0.0 : qp.A(e, j);
       detail::solve_lower_cols(M_, nv_, Z_.col(e));
     }
-    for (int e = 0; e < neq_; ++e)
-      for (int f = e; f < neq_; ++f) Sc_(f, e) = Z_.col(f).dot(Z_.col(e));
-    const double dreg = 1e-14 * (1.0 + Sc_.diagonal().cwiseAbs().maxCoeff());
-    Sc_.diagonal().array() += dreg;
-    schur_ok_ = detail::cholesky_lower_cols(Sc_, neq_) == detail::CholResult::kOk;
+    // Dependent equality rows make S singular: a larger shift keeps the Newton step defined (the residuals stay
+    // exact, so consistent rows still converge and contradictory ones drive y along a Farkas certificate).
+    for (const double shift : {1e-14, 1e-9}) {
+      for (int e = 0; e < neq_; ++e)
+        for (int f = e; f < neq_; ++f) Sc_(f, e) = Z_.col(f).dot(Z_.col(e));
+      Sc_.diagonal().array() += shift * (1.0 + Sc_.diagonal().cwiseAbs().maxCoeff());
+      schur_ok_ = detail::cholesky_lower_cols(Sc_, neq_) == detail::CholResult::kOk;
+      if (schur_ok_) break;
+    }
     return r;
   }
 
@@ -480,6 +499,52 @@ class DenseIpm {
     return all_finite(x_) && all_finite(y_) && all_finite(lam_) && all_finite(t_) && std::isfinite(mu_);
   }
 
+  // Infeasibility certificates read off a diverging iterate (tolerances relative to the size of the data, the
+  // primal-infeasibility cut much tighter than its margin so that a feasible problem cannot pass it).
+  //  primal: w = A'y + J'(lam_u - lam_l) ~ 0 on the free variables and b'y + up'lam_u - lo'lam_l - xfix'w < 0
+  //          (for every feasible x the left side is >= x'w, so no feasible x exists);
+  //  dual:   a direction d = x / |x| with H d ~ 0, A d ~ 0, J d inside the recession cone of the sides, g'd < 0.
+  Status certificate(const Problem& qp) noexcept {
+    const double sj = scale_rows_, sb = scale_rhs_;
+    double nd = neq_ > 0 ? y_.template lpNorm<Eigen::Infinity>() : 0.0;
+    for (int i = 0; i < 2 * nh_; ++i) nd = std::max(nd, mask_[i] * lam_[i]);
+    if (nd > 1e6) {
+      for (int i = 0; i < nh_; ++i) yh_[i] = mask_[nh_ + i] * lam_[nh_ + i] - mask_[i] * lam_[i];
+      tmp_.setZero();
+      add_jt(qp, yh_, tmp_);
+      if (neq_ > 0) tmp_.noalias() += qp.A.transpose() * y_;
+      double cut = neq_ > 0 ? qp.b.dot(y_) : 0.0, wfree = 0.0;
+      for (int i = 0; i < nh_; ++i) {
+        if (mask_[i] != 0.0) cut -= lo_[i] * lam_[i];
+        if (mask_[nh_ + i] != 0.0) cut += up_[i] * lam_[nh_ + i];
+      }
+      for (int j = 0; j < nv_; ++j) {
+        if (fixed_[j] != 0.0) cut -= xfix_[j] * tmp_[j];
+        else wfree = std::max(wfree, std::abs(tmp_[j]));
+      }
+      if (wfree <= 1e-9 * sj * nd && cut < -1e-6 * sb * nd) return Status::kPrimalInfeasible;
+    }
+    double nx = 0.0;
+    for (int j = 0; j < nv_; ++j)
+      if (fixed_[j] == 0.0) nx = std::max(nx, std::abs(x_[j]));
+    if (!(nx > 1e6 * sb)) return Status::kSolved;
+    for (int j = 0; j < nv_; ++j) tmp_[j] = fixed_[j] != 0.0 ? 0.0 : x_[j] / nx;
+    const double eps = 1e-6;
+    if (!(qp.g.dot(tmp_) < -eps * (1.0 + qp.g.template lpNorm<Eigen::Infinity>()))) return Status::kSolved;
+    gt_.noalias() = qp.H * tmp_;
+    if (gt_.template lpNorm<Eigen::Infinity>() > eps * (1.0 + qp.H.diagonal().cwiseAbs().maxCoeff())) return Status::kSolved;
+    if (neq_ > 0) {
+      etmp_.noalias() = qp.A * tmp_;
+      if (etmp_.template lpNorm<Eigen::Infinity>() > eps * sj) return Status::kSolved;
+    }
+    constraint_values(qp, tmp_);
+    for (int i = 0; i < nh_; ++i) {
+      if (mask_[i] != 0.0 && v_[i] < -eps * sj) return Status::kSolved;
+      if (mask_[nh_ + i] != 0.0 && v_[i] > eps * sj) return Status::kSolved;
+    }
+    return Status::kDualInfeasible;
+  }
+
   bool looks_infeasible() const noexcept {
     if (res_eq_ <= 1e-6 && res_ineq_ <= 1e-6) return false;
     double lam_max = 0.0;
@@ -562,7 +627,7 @@ class DenseIpm {
   BigVec<NC> t_, lam_, mask_, rd_, rm_, dt_, dlam_, corr_;
   int num_sides_ = 0;
   bool schur_ok_ = true;
-  double reg_ = 0.0, psd_reg_ = 0.0;
+  double reg_ = 0.0, psd_reg_ = 0.0, scale_rows_ = 1.0, scale_rhs_ = 1.0;
   double mu_ = 0.0, res_stat_ = 0.0, res_eq_ = 0.0, res_ineq_ = 0.0, res_comp_ = 0.0;
 };
 

@@ -167,11 +167,20 @@ Status mehrotra_loop(E& e, const IpmSettings& s, const Stopwatch& clock, SolveIn
       st = Status::kSolved;
       break;
     }
-    if (it >= s.max_iter) break;
-    if (alpha_p < s.alpha_min || alpha_d < s.alpha_min) {
-      st = Status::kNumericalFailure;
-      break;
+    // Optional certificate check (a solver that supplies `ipm_infeasibility()`): kPrimalInfeasible or
+    // kDualInfeasible once the diverging iterate is a certificate, kSolved (= keep going) otherwise.
+    if constexpr (requires { e.ipm_infeasibility(); }) {
+      const Status inf = e.ipm_infeasibility();
+      if (inf != Status::kSolved) {
+        st = inf;
+        break;
+      }
     }
+    if (it >= s.max_iter) break;
+    // A vanishing step means the iterate has stalled (typically at a tolerance below what the data's
+    // conditioning allows): the point is finite and as good as the last ones, so stop at the iteration
+    // limit's status rather than report a numerical failure.
+    if (alpha_p < s.alpha_min || alpha_d < s.alpha_min) break;
     if (clock.exceeded(s.time_budget_s)) {
       st = Status::kTimeLimit;
       break;
@@ -184,10 +193,9 @@ Status mehrotra_loop(E& e, const IpmSettings& s, const Stopwatch& clock, SolveIn
       ok = e.ipm_factorize();
       ++info.factorizations;
     }
-    if (!ok) {
-      st = Status::kNumericalFailure;
-      break;
-    }
+    // A breakdown of a convex (already probed) system at a finite iterate is a stall near the solution, where
+    // the barrier terms span more than the working precision: keep the iterate and report the iteration limit.
+    if (!ok) break;
     // Predictor (affine scaling).
     e.ipm_comp_rhs(0.0, false);
     e.ipm_newton();
