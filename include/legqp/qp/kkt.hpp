@@ -66,8 +66,13 @@ KktResidual kkt_residual(const OcpQp<Layout>& qp, const OcpSolution<Layout>& sol
       [&](int, const auto& st, const auto& s) {
         using St = std::remove_cv_t<std::remove_reference_t<decltype(st)>>;
         constexpr int nu = St::nu;
-        Vec<nu> gu = st.R * s.u + st.S * s.x + st.r + st.B.transpose() * s.pi +
-                     st.D.transpose() * (s.lam_ug - s.lam_lg);
+        // Accumulated in place: a product of a heap block (over the fixed-size limit) inside a larger expression
+        // would take a heap temporary, and kkt_residual runs inside solvers' solve().
+        Vec<nu> gu = st.r;
+        gu.noalias() += st.R * s.u;
+        gu.noalias() += st.S * s.x;
+        gu.noalias() += st.B.transpose() * s.pi;
+        gu.noalias() += st.D.transpose() * (s.lam_ug - s.lam_lg);
         for (int i = 0; i < St::nbu; ++i) gu[st.idxbu[i]] += s.lam_ubu[i] - s.lam_lbu[i];
         res.stat = std::max(res.stat, detail::nan_to_inf(gu.template lpNorm<Eigen::Infinity>()));
         Vec<St::nbu> ub;
@@ -76,7 +81,9 @@ KktResidual kkt_residual(const OcpQp<Layout>& qp, const OcpSolution<Layout>& sol
         Vec<St::nbx> xb;
         for (int i = 0; i < St::nbx; ++i) xb[i] = s.x[st.idxbx[i]];
         detail::accumulate_bounds(xb, st.lbx, st.ubx, s.lam_lbx, s.lam_ubx, res);
-        Vec<St::ng> g = st.C * s.x + st.D * s.u;
+        Vec<St::ng> g;
+        g.noalias() = st.C * s.x;
+        g.noalias() += st.D * s.u;
         detail::accumulate_bounds(g, st.lg, st.ug, s.lam_lg, s.lam_ug, res);
       },
       qp.stages, sol.stages);
@@ -86,10 +93,15 @@ KktResidual kkt_residual(const OcpQp<Layout>& qp, const OcpSolution<Layout>& sol
         const auto& [s, st] = cur;
         const auto& [sn, stn] = nxt;
         using Sn = std::remove_cv_t<std::remove_reference_t<decltype(stn)>>;
-        const Vec<Sn::nx> dyn = sn.x - st.A * s.x - st.B * s.u - st.b;
+        Vec<Sn::nx> dyn = sn.x - st.b;
+        dyn.noalias() -= st.A * s.x;
+        dyn.noalias() -= st.B * s.u;
         res.eq = std::max(res.eq, detail::nan_to_inf(dyn.template lpNorm<Eigen::Infinity>()));
-        Vec<Sn::nx> gx = stn.Q * sn.x + stn.S.transpose() * sn.u + stn.q + stn.A.transpose() * sn.pi +
-                         stn.C.transpose() * (sn.lam_ug - sn.lam_lg) - s.pi;
+        Vec<Sn::nx> gx = stn.q - s.pi;
+        gx.noalias() += stn.Q * sn.x;
+        gx.noalias() += stn.S.transpose() * sn.u;
+        gx.noalias() += stn.A.transpose() * sn.pi;
+        gx.noalias() += stn.C.transpose() * (sn.lam_ug - sn.lam_lg);
         for (int i = 0; i < Sn::nbx; ++i) gx[stn.idxbx[i]] += sn.lam_ubx[i] - sn.lam_lbx[i];
         res.stat = std::max(res.stat, detail::nan_to_inf(gx.template lpNorm<Eigen::Infinity>()));
       },

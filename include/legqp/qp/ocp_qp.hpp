@@ -128,8 +128,10 @@ double objective(const OcpQp<Layout>& qp, const OcpSolution<Layout>& sol) noexce
   double f = 0.0;
   for_each_stage(
       [&](int, const auto& st, const auto& s) {
-        f += 0.5 * s.u.dot(st.R * s.u) + s.u.dot(st.S * s.x) + 0.5 * s.x.dot(st.Q * s.x) + st.r.dot(s.u) +
-             st.q.dot(s.x);
+        // Lazy products: blocks over the fixed-size limit are heap matrices, and a plain product with one would
+        // take a heap temporary (objective() is called inside solvers' solve()).
+        f += 0.5 * s.u.dot(st.R.lazyProduct(s.u)) + s.u.dot(st.S.lazyProduct(s.x)) +
+             0.5 * s.x.dot(st.Q.lazyProduct(s.x)) + st.r.dot(s.u) + st.q.dot(s.x);
       },
       qp.stages, sol.stages);
   return f;
