@@ -7,6 +7,12 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/include/legqp/solvers/ocp/riccati_ipm.hpp)
   target_link_libraries(legqp_bench_ocp PRIVATE legqp_solver_registry benchmark::benchmark)
   target_compile_definitions(legqp_bench_ocp PRIVATE LEGQP_SHARED_DIR="${LEGQP_SHARED_DIR}")
   legqp_target_warnings(legqp_bench_ocp)
+
+  # The paper's Fig. 3: every IPM mode at every compiled condensing level (LEGQP_EVERY_NP, tools/compiled_np.hpp).
+  add_executable(legqp_bench_condensing bench_condensing.cpp)
+  target_link_libraries(legqp_bench_condensing PRIVATE legqp_solver_registry benchmark::benchmark)
+  target_compile_definitions(legqp_bench_condensing PRIVATE LEGQP_SHARED_DIR="${LEGQP_SHARED_DIR}")
+  legqp_target_warnings(legqp_bench_condensing)
 endif()
 
 # The paper's Fig. 5: whole-body controller time per cycle (build + solve) for every dense solver, both forms.

@@ -29,7 +29,9 @@ options:
   --warm             solve once cold, perturb the problem (--warm-perturb), then time solves warm-started
                      from the unperturbed solution
   --warm-perturb D   relative perturbation for --warm (default 0.01; 0 re-solves the same problem)
-  --np K             condensing blocks for OCP problems (default: as given, K = N)
+  --np K             condensing of OCP problems (default K = N, the sparse problem): 1 <= K < N partially
+                     condenses into K blocks for an OCP solver (ipm:MODE, admm); K = 0 fully condenses into a
+                     dense QP for a dense solver (or admm). Levels compiled in: %s
   --tol T            set every tolerance of the solver to T (> 0)
   --max-iter K       iteration limit (K >= 1)
   --polish           solution polishing, for solvers that have it
@@ -53,6 +55,16 @@ bool parse_double(const std::string& s, double& out) {
   char* end = nullptr;
   out = std::strtod(s.c_str(), &end);
   return *end == '\0' && std::isfinite(out);
+}
+
+// "N = 10: 9, 3, 2, 1; N = 20: ..." for --help.
+template <int... Ns>
+std::string np_levels(legqp::tools::HorizonList<Ns...>) {
+  std::string s;
+  ((s += (s.empty() ? "" : "; ") + std::string("N = ") + std::to_string(Ns) + ": " +
+         legqp::tools::CompiledNp<Ns>::names()),
+   ...);
+  return s + (legqp::tools::kEveryNp ? " (every level)" : " (a subset: -DLEGQP_EVERY_NP=ON compiles all)");
 }
 
 struct Args {
@@ -85,7 +97,7 @@ Args parse_args(int argc, char** argv) {
       return x;
     };
     if (opt == "--help" || opt == "-h") {
-      std::printf(kUsage, legqp::tools::CompiledHorizons::names().c_str());
+      std::printf(kUsage, legqp::tools::CompiledHorizons::names().c_str(), np_levels(legqp::tools::CompiledHorizons{}).c_str());
       std::exit(0);
     } else if (opt == "--ocp") {
       a.ocp = value();
@@ -155,6 +167,7 @@ int main(int argc, char** argv) {
   out["solve_us"] = t.median;
   out["np"] = res.np;
   out["condense_us"] = res.condense_us;
+  out["qp_solve_us"] = res.qp_solve_us;
   out["expand_us"] = res.expand_us;
   out["N"] = res.N;
   out["file"] = problem.path;

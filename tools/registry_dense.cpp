@@ -1,8 +1,13 @@
-// Registry entries of the solvers over DenseQp, instantiated for runtime-sized dense files (see solver_registry.hpp).
+// Registry entries of the solvers over DenseQp, instantiated for runtime-sized dense files (see solver_registry.hpp);
+// the same instantiations run the fully condensed OCP files (--ocp FILE --np 0, condensed_prepared.hpp).
+#include "condensed_prepared.hpp"
+#include "legqp/solvers/dense/dense_admm.hpp"
+#include "legqp/solvers/dense/dense_ipm.hpp"
 #include "legqp/solvers/dense/dual_active_set.hpp"
 #include "legqp/solvers/dense/goldfarb_idnani.hpp"
 #include "legqp/solvers/dense/online_active_set.hpp"
 #include "legqp/solvers/dense/prox_alm.hpp"
+#include "registry_options.hpp"
 #include "solver_registry.hpp"
 
 namespace legqp::tools {
@@ -29,18 +34,27 @@ struct OptionFields<ProxAlmSettings> {  // --tol: ProxQP's eps_abs
 };
 
 void add_dense_solvers(std::vector<SolverEntry>& out) {
-  out.push_back(dense_solver_entry<DualActiveSet>("dual-active-set", "dual active set (DAQP-class), DAQP defaults",
-                                                  DualActiveSetSettings{}));
-  out.push_back(dense_solver_entry<GoldfarbIdnani>(
+  constexpr bool c = kWithCondensing;
+  out.push_back(dense_solver_entry<DualActiveSet, c>("dual-active-set", "dual active set (DAQP-class), DAQP defaults",
+                                                     DualActiveSetSettings{}));
+  out.push_back(dense_solver_entry<GoldfarbIdnani, c>(
       "goldfarb-idnani", "Goldfarb-Idnani dual method (eiquadprog-class), eiquadprog defaults", GoldfarbIdnaniSettings{}));
-  out.push_back(dense_solver_entry<OnlineActiveSet>(
+  out.push_back(dense_solver_entry<OnlineActiveSet, c>(
       "online-active-set", "parametric online active set (qpOASES-class), qpOASES defaults",
       OnlineActiveSetSettings::defaults()));
-  out.push_back(dense_solver_entry<OnlineActiveSet>("online-active-set:mpc",
-                                                    "parametric online active set, qpOASES's MPC option set",
-                                                    OnlineActiveSetSettings::mpc()));
-  out.push_back(dense_solver_entry<ProxAlm>("prox-alm", "proximal augmented Lagrangian (ProxQP-class), ProxQP defaults",
-                                            ProxAlmSettings{}));
+  out.push_back(dense_solver_entry<OnlineActiveSet, c>("online-active-set:mpc",
+                                                       "parametric online active set, qpOASES's MPC option set",
+                                                       OnlineActiveSetSettings::mpc()));
+  out.push_back(dense_solver_entry<ProxAlm, c>("prox-alm", "proximal augmented Lagrangian (ProxQP-class), ProxQP defaults",
+                                               ProxAlmSettings{}));
+  for (IpmMode m : {IpmMode::kSpeedAbs, IpmMode::kSpeed, IpmMode::kBalance, IpmMode::kRobust}) {
+    const std::string mode(to_string(m));
+    out.push_back(dense_solver_entry<DenseIpm, c>(
+        "dense-ipm:" + mode, "dense interior point (HPIPM dense_qp_ipm-class), HPIPM's " + mode + " mode defaults",
+        IpmSettings::for_mode(m)));
+  }
+  // Same name as the OCP entry: make_registry merges the two into one entry taking both kinds.
+  out.push_back(dense_solver_entry<DenseAdmm, c>("admm", "DenseAdmm (OSQP-class), OSQP defaults", AdmmSettings{}));
 }
 
 }  // namespace legqp::tools

@@ -8,8 +8,14 @@
 ///
 /// The entries are instantiated in two translation units, `registry_ocp.cpp` and `registry_dense.cpp` (library
 /// `legqp_solver_registry`), so the heavy templates compile once, in parallel, for the CLI and the benchmark.
-/// Adding a solver: in the matching .cpp, include its header, specialise `OptionFields` for its Settings (if new),
-/// and add one `out.push_back(ocp_solver_entry<Template>(...))` (or `dense_solver_entry`) line.
+/// Adding a solver: in the matching .cpp, include its header, specialise `OptionFields` for its Settings (if new,
+/// in registry_options.hpp when two TUs need it), and add one `out.push_back(ocp_solver_entry<Template>(...))` (or
+/// `dense_solver_entry`) line.
+///
+/// Condensing (`RunOptions::np`): an OCP entry made with `kWithCondensing` runs 1 <= Np < N through
+/// `PartialCondensing` (levels in compiled_np.hpp, instantiated in registry_partial_*.cpp); a dense entry made
+/// with `kWithCondensing` runs an OCP file at Np = 0 through `FullCondensing`. Two entries of one name, one per
+/// kind, are merged into one entry that takes both (`admm`: OcpAdmm, and DenseAdmm for Np = 0 and dense files).
 
 #include <algorithm>
 #include <array>
@@ -24,6 +30,7 @@
 #include "legqp/core/timer.hpp"
 #include "legqp/qp/dense_qp.hpp"
 #include "legqp/qp/kkt.hpp"
+#include "compiled_np.hpp"
 #include "problem_instance.hpp"
 
 namespace legqp::tools {
@@ -32,7 +39,7 @@ namespace legqp::tools {
 struct RunOptions {
   bool warm = false;          ///< time warm-started solves of a perturbed problem (see `PreparedSolve`)
   double warm_perturb = 1e-2; ///< relative perturbation of the warm problem (0 = re-solve the same problem)
-  int np = -1;                ///< condensing blocks for OCP problems; -1 = as given (sparse, Np = N)
+  int np = -1;                ///< condensing blocks for OCP problems: -1 or N sparse, 1..N-1 partial, 0 full
   double tol = 0.0;           ///< > 0: the solver's tolerances (all of them) set to this
   int max_iter = 0;           ///< > 0: the solver's iteration limit
   bool polish = false;        ///< ask for the solver's solution polishing (where it has one)
@@ -47,8 +54,9 @@ struct RunResult {
   KktResidual kkt;          ///< `legqp::kkt_residual` on the original (uncondensed) problem that was solved
   int N = 0;                ///< horizon (0 for dense files)
   int np = 0;               ///< condensing blocks used (N: sparse, 0: fully condensed, dense files: 0)
-  double condense_us = 0.0; ///< condensing time inside one solve (0 without condensing)
-  double expand_us = 0.0;   ///< expansion time inside one solve
+  double condense_us = 0.0; ///< condense_vectors time inside one timed solve (mean; 0 without condensing)
+  double qp_solve_us = 0.0; ///< the solver's time inside one timed solve of a condensed run (mean; 0 sparse)
+  double expand_us = 0.0;   ///< expansion time inside one timed solve (mean; 0 without condensing)
   Status warm_start_from = Status::kNotRun;  ///< status of the cold solve the warm start comes from
 };
 
@@ -209,8 +217,33 @@ class DensePrepared final : public PreparedSolve {
 
 }  // namespace detail
 
-/// An entry for an OCP solver template `Solver<OcpQp<L>>` constructed from its Settings.
-template <template <class> class Solver, class Settings>
+/// Partial-condensing runs of `Solver` at horizon N: null with the reason in `err` when Np is not compiled in
+/// (condensed_prepared.hpp; explicitly instantiated per solver and horizon in registry_partial_*.cpp).
+template <template <class> class Solver, int N, class Settings>
+std::unique_ptr<PreparedSolve> make_partial_condensed(std::shared_ptr<const FileOcpQp<N>> qp, int np,
+                                                      const Settings& s, const RunOptions& o, std::string& err);
+/// A full-condensing run of the dense `Solver` at horizon N (condensed_prepared.hpp).
+template <template <class> class Solver, int N, class Settings>
+std::unique_ptr<PreparedSolve> make_full_condensed(std::shared_ptr<const FileOcpQp<N>> qp, const Settings& s,
+                                                   const RunOptions& o);
+
+/// Template argument of the entry makers: the entry also runs condensed problems (see the file comment).
+inline constexpr bool kWithCondensing = true;
+
+namespace detail {
+/// "--np K is not compiled in" with the levels this build has and the option that adds the others.
+inline std::string np_not_compiled(int np, int n) {
+  std::string levels;
+  with_horizon(n, [&](auto h) { levels = CompiledNp<decltype(h)::value>::names(); });
+  return "--np " + std::to_string(np) + " is not compiled in for N = " + std::to_string(n) +
+         " (each level is a problem type; this build has Np = " + std::to_string(n) + ", " + levels +
+         " and 0; configure with -DLEGQP_EVERY_NP=ON for every level)";
+}
+}  // namespace detail
+
+/// An entry for an OCP solver template `Solver<OcpQp<L>>` constructed from its Settings; with `kCondensing`,
+/// 1 <= --np < N partially condenses first.
+template <template <class> class Solver, bool kCondensing = false, class Settings>
 SolverEntry ocp_solver_entry(std::string name, std::string description, Settings base) {
   SolverEntry e;
   e.name = name;
@@ -226,10 +259,14 @@ SolverEntry ocp_solver_entry(std::string name, std::string description, Settings
       err = "--np " + std::to_string(o.np) + " is more blocks than the horizon has: at most N = " + std::to_string(p.N);
       return nullptr;
     }
-    if (o.np >= 0 && o.np != p.N) {
-      err = "solver '" + name + "': --np " + std::to_string(o.np) +
-            " needs partial condensing, which this build does not have yet (use --np " + std::to_string(p.N) +
-            " or leave it out)";
+    if (o.np == 0) {
+      err = "solver '" + name + "' takes stage-wise OCP problems (--np 1.." + std::to_string(p.N) +
+            "); --np 0 fully condenses into a dense QP: choose a dense solver (--list), e.g. dense-ipm:balance";
+      return nullptr;
+    }
+    const bool condensed = o.np > 0 && o.np != p.N;
+    if (condensed && !kCondensing) {
+      err = "solver '" + name + "' runs sparse problems only (--np " + std::to_string(p.N) + " or leave it out)";
       return nullptr;
     }
     Settings s = base;
@@ -237,16 +274,25 @@ SolverEntry ocp_solver_entry(std::string name, std::string description, Settings
     std::unique_ptr<PreparedSolve> out;
     with_horizon(p.N, [&](auto h) {
       constexpr int n = decltype(h)::value;
-      out = std::make_unique<detail::OcpPrepared<Solver, n>>(std::get<std::shared_ptr<const FileOcpQp<n>>>(p.data),
-                                                               s, o);
+      const auto& qp = std::get<std::shared_ptr<const FileOcpQp<n>>>(p.data);
+      if constexpr (kCondensing) {
+        if (condensed) {
+          std::string why;
+          out = make_partial_condensed<Solver, n>(qp, o.np, s, o, why);
+          if (!out) err = "solver '" + name + "': " + why;
+          return;
+        }
+      }
+      out = std::make_unique<detail::OcpPrepared<Solver, n>>(qp, s, o);
     });
     return out;
   };
   return e;
 }
 
-/// An entry for a dense solver template `Solver<DenseQp<...>>` constructed as `Solver(nv, neq, nin, settings)`.
-template <template <class> class Solver, class Settings>
+/// An entry for a dense solver template `Solver<DenseQp<...>>` constructed as `Solver(nv, neq, nin, settings)`;
+/// with `kCondensing`, it also takes OCP files at --np 0 (full condensing).
+template <template <class> class Solver, bool kCondensing = false, class Settings>
 SolverEntry dense_solver_entry(std::string name, std::string description, Settings base) {
   SolverEntry e;
   e.name = name;
@@ -254,16 +300,57 @@ SolverEntry dense_solver_entry(std::string name, std::string description, Settin
   e.takes_dense = true;
   e.prepare = [name, base](const ProblemInstance& p, const RunOptions& o,
                            std::string& err) -> std::unique_ptr<PreparedSolve> {
-    if (!p.is_dense()) {
-      err = "solver '" + name + "' takes dense problems (--dense); OCP files need full condensing first";
+    if (!p.is_dense() && (!kCondensing || o.np != 0)) {
+      if (!kCondensing) {
+        err = "solver '" + name + "' takes dense problems (--dense) only";
+      } else if (o.np < 0) {
+        err = "solver '" + name + "' takes dense problems: give --dense FILE, or --ocp FILE with --np 0 (full "
+              "condensing)";
+      } else {
+        err = "solver '" + name + "' takes dense problems, and --np " + std::to_string(o.np) +
+              " keeps a stage-wise OCP QP: use --np 0 (full condensing) or an OCP solver (ipm:MODE, admm)";
+      }
       return nullptr;
     }
     Settings s = base;
     if (!apply_options(s, o, name, err)) return nullptr;
+    std::unique_ptr<PreparedSolve> out;
+    if constexpr (kCondensing) {
+      if (p.is_ocp()) {
+        with_horizon(p.N, [&](auto h) {
+          constexpr int n = decltype(h)::value;
+          out = make_full_condensed<Solver, n>(std::get<std::shared_ptr<const FileOcpQp<n>>>(p.data), s, o);
+        });
+        return out;
+      }
+    }
     return std::make_unique<detail::DensePrepared<Solver>>(std::get<std::shared_ptr<const io::DenseFile>>(p.data), s,
                                                            o);
   };
   return e;
+}
+
+/// Merges entries of the same name, one taking OCP and one taking dense problems, into one entry taking both:
+/// dense files and --np 0 go to the dense part, other OCP runs to the OCP part.
+inline void merge_entries_of_both_kinds(std::vector<SolverEntry>& v) {
+  for (std::size_t i = 0; i < v.size(); ++i)
+    for (std::size_t j = i + 1; j < v.size();) {
+      SolverEntry &a = v[i], &b = v[j];
+      if (a.name != b.name || a.takes_ocp == b.takes_ocp || a.takes_dense == b.takes_dense) {
+        ++j;
+        continue;
+      }
+      SolverEntry& ocp = a.takes_ocp ? a : b;
+      SolverEntry& dense = a.takes_ocp ? b : a;
+      PrepareFn prepare = [o = ocp.prepare, d = dense.prepare](const ProblemInstance& p, const RunOptions& opt,
+                                                                std::string& err) {
+        return p.is_dense() || opt.np == 0 ? d(p, opt, err) : o(p, opt, err);
+      };
+      a.description = ocp.description + "; dense QPs and --np 0: " + dense.description;
+      a.takes_ocp = a.takes_dense = true;
+      a.prepare = std::move(prepare);
+      v.erase(v.begin() + static_cast<std::ptrdiff_t>(j));
+    }
 }
 
 /// Appends the OCP solvers' entries (registry_ocp.cpp).
@@ -276,6 +363,7 @@ inline std::vector<SolverEntry> make_registry() {
   std::vector<SolverEntry> registry;
   add_ocp_solvers(registry);
   add_dense_solvers(registry);
+  merge_entries_of_both_kinds(registry);
   return registry;
 }
 

@@ -18,3 +18,8 @@ set_tests_properties(condensing.convex_mpc_refuses_wrong_solver_2 PROPERTIES LAB
 # The condensing tests instantiate the condensing and the solvers for every Np: -O1 keeps the 2-core build short.
 file(GLOB legqp_condensing_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/condensing/*.cpp)
 set_source_files_properties(${legqp_condensing_sources} PROPERTIES COMPILE_OPTIONS "-O1")
+
+# Which condensing levels the reference checks cover: every one with LEGQP_EVERY_NP, a subset otherwise (the
+# list is tools/compiled_np.hpp's, so the tests and the tools agree).
+add_library(legqp_test_condensing_deps INTERFACE)
+target_compile_definitions(legqp_test_condensing_deps INTERFACE LEGQP_EVERY_NP=$<BOOL:${LEGQP_EVERY_NP}>)

@@ -1,22 +1,18 @@
-// Reference problem at N = 20, Np = 10..1 and dense (see reference_checks.hpp).
+// Reference problem at N = 20, lower levels (see reference_checks.hpp), with LEGQP_EVERY_NP only: Np = 10..3
+// but 7 (7, 2, 1 and dense are in test_condensing.cpp, which instantiates their condensing).
+#include "compiled_np.hpp"
+
+#if LEGQP_EVERY_NP
 #include "reference_checks.hpp"
 
 namespace legqp::test::ref {
 namespace {
 
-template <int... I>
-void check_low(const Reference<20>& ref, std::integer_sequence<int, I...>) {
-  (check_partial<20, 10 - I>(ref), ...);
-}
-
-// Np = 1 is one stage with 240 inputs: RiccatiIpm's fixed-size per-stage workspace (Mat<nu, nu>) is over Eigen's
-// fixed-size limit there, so Np = 1 is checked without a solver (restriction and expansion) only.
-TEST(CondensingReference, N20LowerNpAndDenseReachHpipmObjective) {
+TEST(CondensingReference, N20LowerNpReachHpipmObjective) {
   Reference<20> ref("data/ocp/qp_N20.json");
-  check_low(ref, std::make_integer_sequence<int, 9>{});  // Np = 10..2
-  check_partial<20, 1, false>(ref);
-  check_dense<20>(ref);
+  check_levels<20, With::kIpmAndAdmm>(ref, legqp::tools::NpList<10, 9, 8, 6, 5, 4, 3>{});
 }
 
 }  // namespace
 }  // namespace legqp::test::ref
+#endif

@@ -5,12 +5,14 @@
 
 #include <cmath>
 #include <memory>
+#include <type_traits>
 
 #include "../mpc/mpc_test_inputs.hpp"
 #include "alloc_counter.hpp"
 #include "legqp/mpc/convex_mpc.hpp"
 #include "legqp/solvers/dense/dual_active_set.hpp"
 #include "legqp/solvers/ocp/riccati_ipm.hpp"
+#include "reference_checks.hpp"
 
 namespace {
 
@@ -78,4 +80,15 @@ TEST(ConvexMpc, SparsePartialAndDensePathsAgree) {
   check_cycle<ConvexMpc<10, 0, DualActiveSet>>(in, f, u0);
 }
 
+}  // namespace
+
+// The N = 10 reference problem fully condensed (reference_checks.hpp): here because this TU already instantiates
+// DualActiveSet on DenseQp<120, 0, 160>, the dense QP of both the MPC and the file layout at N = 10.
+
+namespace {
+TEST(CondensingReference, N10DenseReachesHpipmObjective) {
+  legqp::test::ref::Reference<10> ref("data/ocp/qp_N10.json");
+  static_assert(std::is_same_v<legqp::FullCondensing<legqp::io::MpcFileLayout<10>>::Target, legqp::DenseQp<120, 0, 160>>);
+  legqp::test::ref::check_dense<10>(ref);
+}
 }  // namespace

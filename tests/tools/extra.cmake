@@ -4,6 +4,11 @@
 # The GoogleTest binary of this folder (legqp_test_tools) finds its malformed-input files here.
 add_library(legqp_test_tools_deps INTERFACE)
 target_compile_definitions(legqp_test_tools_deps INTERFACE LEGQP_TOOLS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/tools/data")
+# The condensed runs of the registry are tested with the real solvers (test_registry_condensing.cpp): the
+# registry library is built for the CLI anyway.
+if(TARGET legqp_solver_registry)
+  target_link_libraries(legqp_test_tools_deps INTERFACE legqp_solver_registry)
+endif()
 
 # --- Every public header compiles on its own -------------------------------------------------------
 # One generated TU per header, holding only `#include <legqp/...>`; an OBJECT library so nothing links.
@@ -78,9 +83,46 @@ if(TARGET legqp-solve)
     endforeach()
   endforeach()
 
+  # Condensing (--np): partial with an OCP solver, full with a dense solver and with admm (DenseAdmm); the
+  # reported point is the expanded one, judged on the original problem. Objective agreement with the sparse solve
+  # at every compiled level is checked in test_solver_registry.cpp (ToolsCondensing.*).
+  foreach(n 10 20)
+    if(n EQUAL 10)
+      set(mid 3)
+    else()
+      set(mid 7)
+    endif()
+    add_test(NAME tools.cli.N${n}.np${mid}.balance COMMAND ${cli} --ocp ${ocp_dir}/qp_N${n}.json --solver ipm:balance --np ${mid})
+    set_tests_properties(tools.cli.N${n}.np${mid}.balance PROPERTIES LABELS tools
+                         PASS_REGULAR_EXPRESSION "\"status\":\"solved\".*\"np\":${mid},\"condense_us\":[0-9.e+-]+,\"qp_solve_us\":[0-9.e+-]+,\"expand_us\":[0-9.e+-]+,\"N\":${n}")
+    add_test(NAME tools.cli.N${n}.np${mid}.warm COMMAND ${cli} --ocp ${ocp_dir}/qp_N${n}.json --solver ipm:balance --np ${mid} --warm --repeat 3)
+    set_tests_properties(tools.cli.N${n}.np${mid}.warm PROPERTIES LABELS tools
+                         PASS_REGULAR_EXPRESSION "\"status\":\"solved\".*\"np\":${mid}.*\"warm\":true.*\"warm_start_from\":\"solved\"")
+    add_test(NAME tools.cli.N${n}.np1.balance COMMAND ${cli} --ocp ${ocp_dir}/qp_N${n}.json --solver ipm:balance --np 1)
+    set_tests_properties(tools.cli.N${n}.np1.balance PROPERTIES LABELS tools
+                         PASS_REGULAR_EXPRESSION "\"status\":\"solved\".*\"np\":1,")
+    foreach(solver dense-ipm:balance dual-active-set admm)
+      add_test(NAME tools.cli.N${n}.np0.${solver} COMMAND ${cli} --ocp ${ocp_dir}/qp_N${n}.json --solver ${solver} --np 0)
+      set_tests_properties(tools.cli.N${n}.np0.${solver} PROPERTIES LABELS tools
+                           PASS_REGULAR_EXPRESSION "\"solver\":\"${solver}\",\"status\":\"solved\".*\"np\":0,")
+    endforeach()
+  endforeach()
+  add_test(NAME tools.cli.N10.np3.admm COMMAND ${cli} --ocp ${ocp_dir}/qp_N10.json --solver admm --np 3 --polish --tol 1e-6)
+  set_tests_properties(tools.cli.N10.np3.admm PROPERTIES LABELS tools
+                       PASS_REGULAR_EXPRESSION "\"solver\":\"admm\",\"status\":\"solved\".*\"np\":3,")
+  foreach(solver dense-ipm:balance admm)
+    add_test(NAME tools.cli.${solver}.QUADMPC_N10 COMMAND ${cli} --dense ${LEGQP_SHARED_DIR}/data/dense/QUADMPC_N10.txt --solver ${solver})
+    set_tests_properties(tools.cli.${solver}.QUADMPC_N10 PROPERTIES LABELS tools PASS_REGULAR_EXPRESSION "\"status\":\"solved\"")
+  endforeach()
+
   # Errors: a non-zero exit, nothing on stdout, and a message on stderr that names the problem.
   set(bad_dir ${CMAKE_CURRENT_SOURCE_DIR}/tools/data)
   set(n10 ${ocp_dir}/qp_N10.json)
+  # A level left out of the CI subset (LEGQP_EVERY_NP=OFF) is refused with the option's name.
+  set(np_case "")
+  if(NOT LEGQP_EVERY_NP)
+    set(np_case "np_not_compiled|configure with -DLEGQP_EVERY_NP=ON|--ocp;${n10};--solver;ipm:balance;--np;5")
+  endif()
   foreach(case
       "malformed_json|not valid JSON|--ocp;${bad_dir}/malformed.json;--solver;ipm:speed"
       "wrong_horizon|horizon N = 7 is not compiled in|--ocp;${bad_dir}/horizon7.json;--solver;ipm:speed"
@@ -93,7 +135,14 @@ if(TARGET legqp-solve)
       "ocp_solver_on_dense|takes OCP problems|--dense;${LEGQP_SHARED_DIR}/data/dense/QUADMPC_N10.txt;--solver;ipm:speed"
       "dense_solver_on_ocp|takes dense problems|--ocp;${n10};--solver;dual-active-set"
       "np_too_large|at most N = 10|--ocp;${n10};--solver;ipm:speed;--np;11"
-      "polish_unsupported|no polishing step|--ocp;${n10};--solver;ipm:speed;--polish")
+      "polish_unsupported|no polishing step|--ocp;${n10};--solver;ipm:speed;--polish"
+      "ocp_solver_np0|takes stage-wise OCP problems|--ocp;${n10};--solver;ipm:balance;--np;0"
+      "dense_solver_np3|--np 3 keeps a stage-wise OCP QP|--ocp;${n10};--solver;dual-active-set;--np;3"
+      "dense_ipm_on_ocp|takes dense problems|--ocp;${n10};--solver;dense-ipm:balance"
+      "${np_case}")
+    if(case STREQUAL "")
+      continue()
+    endif()
     string(REPLACE "|" ";" fields "${case}")
     list(POP_FRONT fields name expect)
     string(REPLACE ";" "|" args "${fields}")

@@ -69,11 +69,29 @@ struct RiccatiIpmStage {
   std::array<int, nu> free_idx{};
   int nfree = 0;
   Vec<nh> gam_h = Vec<nh>::Zero();  // lam/t summed over both sides of each row
-  Mat<nu, nu> L = Mat<nu, nu>::Zero();
-  Mat<nx, nu> Wt = Mat<nx, nu>::Zero();
+  BigMat<nu, nu> L;
+  BigMat<nx, nu> Wt;
   Mat<nx, nx> P = Mat<nx, nx>::Zero();
   Vec<nx> p = Vec<nx>::Zero();
   Vec<nu> w = Vec<nu>::Zero();
+  // Scratch of the factorisation, kept here rather than on the stack: a condensed stage (N = 20, Np = 1:
+  // 240 inputs) is over Eigen's fixed-size limit, and its blocks must be taken once, at construction.
+  BigMat<nu, nu> Rk, Rc;  // R with barrier terms; its free-input part plus B'PB
+  BigMat<nu, nx> Sk;      // S with barrier terms
+  Mat<nx, nx> Qk = Mat<nx, nx>::Zero();
+  BigMat<nxn, nu> PB;     // column a: P_{k+1} B e_{free a}
+  Mat<nx, nxn> AtP = Mat<nx, nxn>::Zero();
+  /// Large inputs use the column-oriented (vectorised) Cholesky kernels.
+  static constexpr bool kLarge = !kFitsFixed<nu, nu>;
+
+  RiccatiIpmStage() {
+    allocate(L, nu, nu);
+    allocate(Wt, nx, nu);
+    allocate(Rk, nu, nu);
+    allocate(Rc, nu, nu);
+    allocate(Sk, nu, nx);
+    allocate(PB, nxn, nu);
+  }
 };
 
 template <class T>
@@ -146,8 +164,9 @@ inline void row_bounds(const St& st, int i, double& lo, double& up) noexcept {
 /// \brief Riccati-recursion interior-point solver for `OcpQp<Layout>` (HPIPM-class).
 ///
 /// \par Allocation
-/// none in solve(): the workspace is a per-stage array of fixed-size blocks owned by the object
-/// (large horizons make the object large: keep it as a member or on the heap).
+/// none in solve(): the workspace is a per-stage array of blocks owned by the object, fixed-size where they
+/// fit and heap-allocated once, in the constructor, where they do not (condensed stages with many inputs).
+/// Large horizons make the object large: keep it as a member or on the heap.
 /// \par Warm start
 /// `kPrimal` keeps u, x of the given solution; `kPrimalDual` keeps u, x, pi and the multipliers (slacks
 /// are rebuilt from the primal point).
@@ -546,10 +565,7 @@ class RiccatiIpm {
     {
       const auto& st = qp.stages.terminal();
       auto& w = work_.terminal();
-      using St = detail::Bare<decltype(st)>;
-      Mat<St::nu, St::nu> Rt;
-      Mat<St::nu, St::nx> Stt;
-      barrier_blocks(st, w, barrier, Rt, Stt, w.P);
+      barrier_blocks(st, w, barrier, w.Rk, w.Sk, w.P);
     }
     for_each_step_reverse(
         [&](int, auto cur, auto nxt) {
@@ -559,21 +575,21 @@ class RiccatiIpm {
           const auto& [stn, wn] = nxt;
           (void)stn;
           using St = detail::Bare<decltype(st)>;
-          constexpr int nx = St::nx, nu = St::nu, nxn = St::nx_next;
-          Mat<nu, nu> Rk;
-          Mat<nu, nx> Sk;
-          Mat<nx, nx> Qk;
+          constexpr int nx = St::nx;
+          auto& Rk = w.Rk;
+          auto& Sk = w.Sk;
+          auto& PB = w.PB;
+          auto& Rc = w.Rc;
+          auto& Qk = w.Qk;
           barrier_blocks(st, w, barrier, Rk, Sk, Qk);
           // Only the free inputs enter the recursion: the fixed ones are eliminated exactly.
           const int nf = w.nfree;
-          Mat<nxn, nu> PB;  // column a: P_{k+1} B e_{free a}
           for (int a = 0; a < nf; ++a) PB.col(a).noalias() = wn.P.lazyProduct(st.B.col(w.free_idx[a]));
-          Mat<nu, nu> Rc;
           for (int a = 0; a < nf; ++a)
             for (int b = 0; b <= a; ++b)
               Rc(a, b) = Rk(w.free_idx[a], w.free_idx[b]) + PB.col(a).dot(st.B.col(w.free_idx[b]));
           w.L = Rc;
-          const detail::CholResult r = detail::cholesky_lower(w.L, nf);
+          const detail::CholResult r = chol(w, nf);
           if (r == detail::CholResult::kIndefinite) {
             result = r;
             return;
@@ -586,7 +602,7 @@ class RiccatiIpm {
             double dmax = 1.0;
             for (int a = 0; a < nf; ++a) dmax = std::max(dmax, std::abs(Rc(a, a)));
             for (int a = 0; a < nf; ++a) w.L(a, a) += 1e-8 * dmax;
-            if (detail::cholesky_lower(w.L, nf) != detail::CholResult::kOk) {
+            if (chol(w, nf) != detail::CholResult::kOk) {
               result = detail::CholResult::kIndefinite;
               return;
             }
@@ -598,15 +614,25 @@ class RiccatiIpm {
               for (int b = 0; b < a; ++b) w.Wt.col(a) -= w.L(a, b) * w.Wt.col(b);
               w.Wt.col(a) *= 1.0 / w.L(a, a);
             }
-            Mat<nx, nxn> AtP;
-            detail::gemm_set(AtP, st.A.transpose(), wn.P);
+            detail::gemm_set(w.AtP, st.A.transpose(), wn.P);
             w.P = Qk;
-            detail::gemm_add(w.P, AtP, st.A);
+            detail::gemm_add(w.P, w.AtP, st.A);
             for (int a = 0; a < nf; ++a) w.P.noalias() -= w.Wt.col(a) * w.Wt.col(a).transpose();
           }
         },
         qp.stages, work_);
     return result;
+  }
+
+  // Cholesky of the leading nf x nf block of w.L: row-oriented loops for small fixed blocks, column
+  // axpys for large heap blocks (same pivot classification).
+  template <class Wk>
+  static detail::CholResult chol(Wk& w, int nf) noexcept {
+    if constexpr (Wk::kLarge) {
+      return detail::cholesky_lower_cols(w.L, nf);
+    } else {
+      return detail::cholesky_lower(w.L, nf);
+    }
   }
 
   // Complementarity right-hand side: rm = lam t (+ dt_aff dlam_aff) - target on real sides.
@@ -667,7 +693,11 @@ class RiccatiIpm {
           detail::gemm_add(pc, wn.P, w.rb);
           const int nf = w.nfree;
           for (int a = 0; a < nf; ++a) w.w[a] = gu[w.free_idx[a]] + st.B.col(w.free_idx[a]).dot(pc);
-          detail::solve_lower(w.L, w.w, nf);
+          if constexpr (detail::Bare<decltype(w)>::kLarge) {
+            detail::solve_lower_cols(w.L, nf, w.w);
+          } else {
+            detail::solve_lower(w.L, w.w, nf);
+          }
           if constexpr (nx > 0) {
             w.p = gx;
             detail::gemm_add(w.p, st.A.transpose(), pc);
@@ -690,7 +720,11 @@ class RiccatiIpm {
             c[a] = w.w[a];
             if constexpr (Wk::nx > 0) c[a] += w.Wt.col(a).dot(w.dx);
           }
-          detail::solve_lower_transpose(w.L, c, nf);
+          if constexpr (Wk::kLarge) {
+            detail::solve_lower_transpose_cols(w.L, nf, c);
+          } else {
+            detail::solve_lower_transpose(w.L, c, nf);
+          }
           w.du.setZero();
           for (int a = 0; a < nf; ++a) w.du[w.free_idx[a]] = -c[a];
           wn.dx = w.rb;

@@ -1,0 +1,146 @@
+// The registry's condensed runs (tools/condensed_prepared.hpp) with the real solvers: every compiled level Np of
+// both reference problems reaches the sparse optimum, judged on the expanded solution in the original problem;
+// the dense solvers take OCP files at Np = 0; admm takes both kinds; the refusals name what to do; a prepared
+// condensed run's timed solve allocates nothing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "alloc_counter.hpp"
+#include "solver_registry.hpp"
+#include "test_paths.hpp"
+
+namespace {
+
+namespace tools = legqp::tools;
+using legqp::Status;
+
+tools::ProblemInstance load(int n) {
+  tools::ProblemInstance p;
+  std::string err;
+  EXPECT_TRUE(tools::load_ocp_instance(legqp::test::shared_path("data/ocp/qp_N" + std::to_string(n) + ".json"), p, err))
+      << err;
+  return p;
+}
+
+tools::RunResult run_once(const std::string& solver, const tools::ProblemInstance& p, tools::RunOptions o,
+                          bool check_allocation = false) {
+  const tools::SolverEntry* e = tools::find_solver(solver);
+  EXPECT_NE(e, nullptr) << solver;
+  tools::RunResult r;
+  if (e == nullptr) return r;
+  std::string err;
+  auto run = e->prepare(p, o, err);
+  EXPECT_NE(run, nullptr) << solver << ": " << err;
+  if (!run) return r;
+  tools::time_solves(*run, 1, r);
+  if (check_allocation) {
+    legqp::test::AllocationWindow w;
+    for (int i = 0; i < 2; ++i) {
+      run->reset();
+      (void)run->solve();
+    }
+    EXPECT_EQ(w.count(), 0u) << solver << " np " << o.np;
+  }
+  return r;
+}
+
+template <int N, int... Ks>
+void check_levels(const tools::ProblemInstance& p, double f_sparse, tools::NpList<Ks...>) {
+  for (int k : {Ks...}) {
+    SCOPED_TRACE(testing::Message() << "N=" << N << " Np=" << k);
+    tools::RunOptions o;
+    o.np = k;
+    const tools::RunResult r = run_once("ipm:balance", p, o, true);
+    EXPECT_EQ(r.status, Status::kSolved);
+    EXPECT_EQ(r.np, k);
+    EXPECT_EQ(r.N, N);
+    EXPECT_NEAR(r.objective, f_sparse, 1e-8 * std::abs(f_sparse));
+    EXPECT_LE(r.kkt.max(), 1e-8);
+    EXPECT_GT(r.qp_solve_us, 0.0);
+  }
+}
+
+template <int N>
+void check_horizon() {
+  const auto p = load(N);
+  const tools::RunResult sparse = run_once("ipm:balance", p, {});
+  ASSERT_EQ(sparse.status, Status::kSolved);
+  EXPECT_EQ(sparse.np, N);
+  check_levels<N>(p, sparse.objective, tools::CompiledNp<N>{});
+  // Np = 0: every dense solver through full condensing (the speed modes stop at HPIPM's 15-iteration default).
+  for (const auto& e : tools::solver_registry()) {
+    if (!e.takes_dense || e.name.rfind("dense-ipm:speed", 0) == 0) continue;
+    SCOPED_TRACE(testing::Message() << "N=" << N << " Np=0 " << e.name);
+    tools::RunOptions o;
+    o.np = 0;
+    const bool admm = e.name == "admm";
+    if (admm) {
+      o.tol = 1e-6;
+      o.polish = true;
+    }
+    const tools::RunResult r = run_once(e.name, p, o, !admm);
+    EXPECT_EQ(r.status, Status::kSolved);
+    EXPECT_EQ(r.np, 0);
+    // The dense IPM to the IPM's accuracy; the other methods to the project's 1e-6 target (their own
+    // tolerances are not all residual-based).
+    const bool ipm = e.name.rfind("dense-ipm:", 0) == 0;
+    EXPECT_NEAR(r.objective, sparse.objective, (ipm ? 1e-8 : 1e-6) * std::abs(sparse.objective));
+    EXPECT_LE(r.kkt.max(), ipm ? 1e-7 : 1e-6);
+  }
+}
+
+TEST(ToolsCondensing, EveryCompiledLevelAtN10ReachesTheSparseOptimum) { check_horizon<10>(); }
+TEST(ToolsCondensing, EveryCompiledLevelAtN20ReachesTheSparseOptimum) { check_horizon<20>(); }
+
+TEST(ToolsCondensing, AdmmTakesOcpFilesAtEveryStructureAndDenseFiles) {
+  const tools::SolverEntry* e = tools::find_solver("admm");
+  ASSERT_NE(e, nullptr);
+  EXPECT_TRUE(e->takes_ocp);
+  EXPECT_TRUE(e->takes_dense);
+  int count = 0;
+  for (const auto& x : tools::solver_registry()) count += x.name == "admm";
+  EXPECT_EQ(count, 1);
+  const auto p = load(10);
+  for (int np : {-1, 3, 0}) {
+    tools::RunOptions o;
+    o.np = np;
+    const tools::RunResult r = run_once("admm", p, o);
+    EXPECT_EQ(r.status, Status::kSolved) << np;
+    EXPECT_EQ(r.np, np < 0 ? 10 : np);
+  }
+  tools::ProblemInstance d;
+  std::string err;
+  ASSERT_TRUE(tools::load_dense_instance(legqp::test::shared_path("data/dense/QUADMPC_N10.txt"), d, err)) << err;
+  const tools::RunResult r = run_once("admm", d, {});
+  EXPECT_EQ(r.status, Status::kSolved);
+}
+
+TEST(ToolsCondensing, RefusesStructuresASolverCannotTake) {
+  const auto p = load(10);
+  std::string err;
+  tools::RunOptions o;
+  o.np = 0;
+  EXPECT_EQ(tools::find_solver("ipm:balance")->prepare(p, o, err), nullptr);
+  EXPECT_NE(err.find("takes stage-wise OCP problems"), std::string::npos) << err;
+  o.np = 3;
+  EXPECT_EQ(tools::find_solver("dual-active-set")->prepare(p, o, err), nullptr);
+  EXPECT_NE(err.find("--np 3 keeps a stage-wise OCP QP"), std::string::npos) << err;
+  o.np = -1;
+  EXPECT_EQ(tools::find_solver("dense-ipm:balance")->prepare(p, o, err), nullptr);
+  EXPECT_NE(err.find("--np 0"), std::string::npos) << err;
+  // OcpAdmm's fixed-size stage workspace cannot hold the 120-input block of N = 10, Np = 1.
+  o.np = 1;
+  EXPECT_EQ(tools::find_solver("admm")->prepare(p, o, err), nullptr);
+  EXPECT_NE(err.find("fixed-size"), std::string::npos) << err;
+  if constexpr (!tools::kEveryNp) {
+    o.np = 5;
+    EXPECT_EQ(tools::find_solver("ipm:balance")->prepare(p, o, err), nullptr);
+    EXPECT_NE(err.find("-DLEGQP_EVERY_NP=ON"), std::string::npos) << err;
+    EXPECT_NE(err.find("9, 3, 2, 1"), std::string::npos) << err;
+  }
+}
+
+}  // namespace

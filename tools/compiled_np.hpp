@@ -1,0 +1,93 @@
+#pragma once
+/// \file compiled_np.hpp
+/// \brief The condensing levels Np compiled into the tools, benchmarks and reference tests, per horizon.
+///
+/// Every level is a distinct problem type (`PartialCondensing<Src, Np>::Target`), and every solver on it is a
+/// separate instantiation: the compile cost grows with the number of levels. The CMake option `LEGQP_EVERY_NP`
+/// (compile definition of the same name, 0 or 1) chooses between every level 1 <= Np < N and a representative
+/// subset: N - 1, one uneven middle value (N = 10: 3, N = 20: 7), 2 and 1. Np = N (the sparse problem) and
+/// Np = 0 (full condensing, a dense QP) are always available and not listed here.
+
+#include <Eigen/Core>
+#include <string>
+#include <type_traits>
+#include <utility>
+
+#include "io/ocp_json.hpp"
+#include "legqp/condensing/block_partition.hpp"
+
+#ifndef LEGQP_EVERY_NP
+#define LEGQP_EVERY_NP 1
+#endif
+
+namespace legqp::tools {
+
+/// \brief A compile-time list of condensing levels (block counts), largest first.
+template <int... Ks>
+struct NpList {
+  static constexpr int size = sizeof...(Ks);
+  /// "9, 3, 2, 1": for messages.
+  static std::string names() {
+    std::string s;
+    ((s += (s.empty() ? "" : ", ") + std::to_string(Ks)), ...);
+    return s;
+  }
+  static constexpr bool contains(int k) noexcept { return ((k == Ks) || ...); }
+};
+
+namespace detail {
+template <int N, class Seq>
+struct EveryNp;
+template <int N, int... I>
+struct EveryNp<N, std::integer_sequence<int, I...>> {
+  using type = NpList<(N - 1 - I)...>;  // N - 1, ..., 1
+};
+}  // namespace detail
+
+/// The partial condensing levels 1 <= Np < N compiled for horizon N (`LEGQP_EVERY_NP` says which).
+template <int N>
+struct CompiledNpOf {
+  using type = typename detail::EveryNp<N, std::make_integer_sequence<int, N - 1>>::type;
+};
+#if !LEGQP_EVERY_NP
+template <>
+struct CompiledNpOf<10> {
+  using type = NpList<9, 3, 2, 1>;
+};
+template <>
+struct CompiledNpOf<20> {
+  using type = NpList<19, 7, 2, 1>;
+};
+#endif
+template <int N>
+using CompiledNp = typename CompiledNpOf<N>::type;
+
+/// Calls `f(std::integral_constant<int, K>{})` for the level K of the list equal to k; false when there is none.
+template <class F, int... Ks>
+bool with_np(int k, F&& f, NpList<Ks...>) {
+  return ((k == Ks ? (f(std::integral_constant<int, Ks>{}), true) : false) || ...);
+}
+
+/// with_np over the levels compiled for horizon N.
+template <int N, class F>
+bool with_np(int k, F&& f) {
+  return with_np(k, std::forward<F>(f), CompiledNp<N>{});
+}
+
+/// Whether the largest block of level Np of the reference layout (the first: the remainder goes to the foremost
+/// blocks) keeps fixed-size objects of (nx + nu)^2, nu^2 and ng x nu elements within Eigen's
+/// EIGEN_STACK_ALLOCATION_LIMIT: the condition for solvers whose stage workspace is all fixed-size (OcpAdmm).
+template <int N, int Np>
+constexpr bool first_block_fits_fixed() {
+  using Shape = typename PartialCondensedLayout<io::MpcFileLayout<N>, Np>::template shape<0>;
+  constexpr long limit = EIGEN_STACK_ALLOCATION_LIMIT / static_cast<long>(sizeof(double));
+  // nx of the middle stages: the first stage of a file problem has none (x_0 is eliminated), a later block
+  // of the same length has 13.
+  constexpr long nx = UniformLayoutTraits<io::MpcFileLayout<N>>::nx, nu = Shape::nu, ng = Shape::ng;
+  return (nx + nu) * (nx + nu) <= limit && nu * nu <= limit && ng * nu <= limit;
+}
+
+/// Whether this build compiles every level (`LEGQP_EVERY_NP`).
+inline constexpr bool kEveryNp = LEGQP_EVERY_NP != 0;
+
+}  // namespace legqp::tools

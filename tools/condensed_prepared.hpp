@@ -1,0 +1,241 @@
+#pragma once
+/// \file condensed_prepared.hpp
+/// \brief Registry runs on condensed problems: partial condensing (1 <= Np < N) with an OCP solver, full
+/// condensing (Np = 0) with a dense solver. Included by the registry TUs that instantiate them only.
+///
+/// One timed `solve()` is condense_vectors + solve + expand (the MPC loop's per-cycle work; the matrix part is
+/// condensed once at preparation), and each part is timed. Accuracy is always that of the expanded solution in
+/// the original problem. Warm runs warm-start the condensed solve from the condensed solution of the
+/// unperturbed problem, as the sparse runs do.
+
+#include <memory>
+#include <string>
+#include <type_traits>
+
+#include "legqp/condensing/full_condensing.hpp"
+#include "legqp/condensing/partial_condensing.hpp"
+#include "solver_registry.hpp"
+
+namespace legqp::tools {
+
+namespace detail {
+
+/// Accumulated time of the three parts of the timed solves (means are reported).
+struct PartTimes {
+  double condense_s = 0.0, solve_s = 0.0, expand_s = 0.0;
+  long count = 0;
+  void add(double t_condense, double t_solve, double t_expand) noexcept {
+    condense_s += t_condense;
+    solve_s += t_solve;
+    expand_s += t_expand;
+    ++count;
+  }
+  void report(RunResult& out) const noexcept {
+    const double n = count > 0 ? static_cast<double>(count) : 1.0;
+    out.condense_us = condense_s / n * 1e6;
+    out.qp_solve_us = solve_s / n * 1e6;
+    out.expand_us = expand_s / n * 1e6;
+  }
+};
+
+/// \brief What the condensed runs share: the original problem (the file's, or a perturbed copy for warm runs),
+/// the expanded solution judged on it, and the timing of the parts.
+template <int N>
+class CondensedRun : public PreparedSolve {
+ public:
+  using Src = io::MpcFileLayout<N>;
+  using Qp = FileOcpQp<N>;
+
+  void evaluate(const SolveInfo& info, RunResult& out) const override {
+    out.status = info.status;
+    out.iterations = info.iterations;
+    out.objective = legqp::objective(*target_, *sol_);
+    out.kkt = legqp::kkt_residual(*target_, *sol_);
+    out.N = N;
+    out.np = np_;
+    out.warm_start_from = warm_from_;
+    times_.report(out);
+  }
+
+ protected:
+  CondensedRun(std::shared_ptr<const Qp> qp, int np, bool warm)
+      : original_(std::move(qp)), target_(original_.get()), sol_(std::make_unique<OcpSolution<Src>>()),
+        np_(np), warm_(warm) {}
+  // Warm runs: after the cold solve of the original, the timed solves are on a perturbed copy.
+  void perturb(double delta) {
+    auto p = std::make_unique<Qp>(*original_);
+    perturb_relative(p->template stage<0>().b, delta);
+    perturbed_ = std::move(p);
+    target_ = perturbed_.get();
+  }
+  [[nodiscard]] WarmStart warm_start() const noexcept { return warm_ ? WarmStart::kPrimalDual : WarmStart::kNone; }
+
+  std::shared_ptr<const Qp> original_;
+  std::unique_ptr<const Qp> perturbed_;
+  const Qp* target_;
+  std::unique_ptr<OcpSolution<Src>> sol_;  // expanded solution
+  int np_;
+  bool warm_;
+  Status warm_from_ = Status::kNotRun;
+  PartTimes times_;
+};
+
+/// An OCP solver on the reference layout of horizon N partially condensed into Np blocks.
+template <template <class> class Solver, int N, int Np>
+class PartialPrepared final : public CondensedRun<N> {
+  using Base = CondensedRun<N>;
+
+ public:
+  using Cond = PartialCondensing<typename Base::Src, Np>;
+  using CQp = typename Cond::Target;
+  using S = Solver<CQp>;
+  static_assert(QpSolver<S>, "a registry entry must satisfy legqp::QpSolver");
+
+  PartialPrepared(std::shared_ptr<const FileOcpQp<N>> qp, const typename S::Settings& settings, const RunOptions& o)
+      : Base(std::move(qp), Np, o.warm),
+        cond_(std::make_unique<Cond>()),
+        cqp_(std::make_unique<CQp>()),
+        solver_(std::make_unique<S>(settings)),
+        csol_(std::make_unique<typename S::Solution>()) {
+    cond_->condense(*this->original_, *cqp_);  // matrices once; vectors again in every timed solve
+    if (this->warm_) {
+      this->warm_from_ = solver_->solve(*cqp_, *csol_, WarmStart::kNone).status;
+      start_ = std::make_unique<typename S::Solution>(*csol_);
+      this->perturb(o.warm_perturb);
+    }
+  }
+  void reset() noexcept override {
+    if (this->warm_) *csol_ = *start_;
+  }
+  SolveInfo solve() noexcept override {
+    Stopwatch clock;
+    cond_->condense_vectors(*this->target_, *cqp_);
+    const double t1 = clock.elapsed();
+    const SolveInfo info = solver_->solve(*cqp_, *csol_, this->warm_start());
+    const double t2 = clock.elapsed();
+    cond_->expand(*this->target_, *csol_, *this->sol_);
+    this->times_.add(t1, t2 - t1, clock.elapsed() - t2);
+    return info;
+  }
+
+ private:
+  std::unique_ptr<Cond> cond_;
+  std::unique_ptr<CQp> cqp_;
+  std::unique_ptr<S> solver_;
+  std::unique_ptr<typename S::Solution> csol_, start_;
+};
+
+/// A dense solver on the fully condensed reference problem of horizon N. The condensed QP is copied, sized
+/// once at preparation, into the runtime-sized `io::DynamicDenseQp` the dense entries already instantiate
+/// (matrices at preparation, vectors in each solve, counted in condense_us; the solution copy back is
+/// counted in expand_us): one instantiation of each dense solver serves the files and every horizon.
+template <template <class> class Solver, int N>
+class FullPrepared final : public CondensedRun<N> {
+  using Base = CondensedRun<N>;
+
+ public:
+  using Full = FullCondensing<typename Base::Src>;
+  using DQp = io::DynamicDenseQp;
+  using S = Solver<DQp>;
+  static_assert(QpSolver<S>, "a registry entry must satisfy legqp::QpSolver");
+
+  FullPrepared(std::shared_ptr<const FileOcpQp<N>> qp, const typename S::Settings& settings, const RunOptions& o)
+      : Base(std::move(qp), 0, o.warm),
+        cond_(std::make_unique<Full>()),
+        fqp_(std::make_unique<typename Full::Target>()),
+        fsol_(std::make_unique<typename Full::TargetSolution>()),
+        dqp_(fqp_->nv(), fqp_->neq(), fqp_->nin()),
+        solver_(std::make_unique<S>(dqp_.nv(), dqp_.neq(), dqp_.nin(), settings)),
+        dsol_(dqp_.nv(), dqp_.neq(), dqp_.nin()),
+        start_(dsol_) {
+    cond_->condense(*this->original_, *fqp_);
+    dqp_.H = fqp_->H;
+    dqp_.A = fqp_->A;
+    dqp_.C = fqp_->C;
+    copy_vectors();
+    if (this->warm_) {
+      this->warm_from_ = solver_->solve(dqp_, dsol_, WarmStart::kNone).status;
+      start_ = dsol_;
+      this->perturb(o.warm_perturb);
+    }
+  }
+  void reset() noexcept override {
+    if (this->warm_) dsol_ = start_;  // same sizes: no allocation
+  }
+  SolveInfo solve() noexcept override {
+    Stopwatch clock;
+    cond_->condense_vectors(*this->target_, *fqp_);
+    copy_vectors();
+    const double t1 = clock.elapsed();
+    const SolveInfo info = solver_->solve(dqp_, dsol_, this->warm_start());
+    const double t2 = clock.elapsed();
+    fsol_->x = dsol_.x;
+    fsol_->y = dsol_.y;
+    fsol_->lam_lg = dsol_.lam_lg;
+    fsol_->lam_ug = dsol_.lam_ug;
+    fsol_->lam_lb = dsol_.lam_lb;
+    fsol_->lam_ub = dsol_.lam_ub;
+    cond_->expand(*this->target_, *fsol_, *this->sol_);
+    this->times_.add(t1, t2 - t1, clock.elapsed() - t2);
+    return info;
+  }
+
+ private:
+  // Same sizes on both sides: Eigen assigns without allocating.
+  void copy_vectors() noexcept {
+    dqp_.g = fqp_->g;
+    dqp_.b = fqp_->b;
+    dqp_.lg = fqp_->lg;
+    dqp_.ug = fqp_->ug;
+    dqp_.lb = fqp_->lb;
+    dqp_.ub = fqp_->ub;
+  }
+
+  std::unique_ptr<Full> cond_;
+  std::unique_ptr<typename Full::Target> fqp_;
+  std::unique_ptr<typename Full::TargetSolution> fsol_;
+  DQp dqp_;
+  std::unique_ptr<S> solver_;
+  io::DynamicDenseSolution dsol_, start_;
+};
+
+}  // namespace detail
+
+/// \brief Whether `Solver` can be instantiated on the level Np of horizon N. True by default; a solver whose
+/// workspace is fixed-size specialises it (in its registry_partial_*.cpp) to leave out the levels whose blocks
+/// are over Eigen's fixed-size limit, which the CLI then refuses with a message.
+template <template <class> class Solver, int N, int Np>
+struct PartialFits : std::true_type {};
+
+template <template <class> class Solver, int N, class Settings>
+std::unique_ptr<PreparedSolve> make_partial_condensed(std::shared_ptr<const FileOcpQp<N>> qp, int np,
+                                                      const Settings& s, const RunOptions& o, std::string& err) {
+  std::unique_ptr<PreparedSolve> out;
+  const bool compiled = with_np<N>(np, [&](auto k) {
+    constexpr int K = decltype(k)::value;
+    if constexpr (PartialFits<Solver, N, K>::value) {
+      out = std::make_unique<detail::PartialPrepared<Solver, N, K>>(std::move(qp), s, o);
+    } else {
+      using Shape = typename PartialCondensedLayout<io::MpcFileLayout<N>, K>::template shape<0>;
+      err = "--np " + std::to_string(K) + " at N = " + std::to_string(N) + " gives blocks of " +
+            std::to_string(Shape::nu) + " inputs, over this solver's fixed-size workspace (use a smaller block: a "
+            "larger --np)";
+    }
+  });
+  if (!compiled) err = detail::np_not_compiled(np, N);
+  return out;
+}
+
+template <template <class> class Solver, int N, class Settings>
+std::unique_ptr<PreparedSolve> make_full_condensed(std::shared_ptr<const FileOcpQp<N>> qp, const Settings& s,
+                                                   const RunOptions& o) {
+  return std::make_unique<detail::FullPrepared<Solver, N>>(std::move(qp), s, o);
+}
+
+/// Explicit instantiation of the partial-condensing runs of one OCP solver at one horizon, for use inside
+/// `namespace legqp::tools` (one TU each, so that the per-Np instantiations spread over the build's cores).
+#define LEGQP_TOOLS_INSTANTIATE_PARTIAL(SOLVER, N, SETTINGS)                                           \
+  template std::unique_ptr<PreparedSolve> make_partial_condensed<SOLVER, N, SETTINGS>(                \
+      std::shared_ptr<const FileOcpQp<N>>, int, const SETTINGS&, const RunOptions&, std::string&)
+
+}  // namespace legqp::tools

@@ -1,0 +1,13 @@
+// OcpAdmm on the reference problem of horizon N = 10 partially condensed, at every compiled Np (compiled_np.hpp).
+// One TU per solver and horizon: the per-Np instantiations are the tools' largest compile cost.
+#include "legqp/solvers/ocp/ocp_admm.hpp"
+#include "condensed_prepared.hpp"
+#include "registry_options.hpp"
+
+namespace legqp::tools {
+// OcpAdmm's stage workspace is fixed-size: levels whose blocks are over Eigen's limit are left out.
+template <int Np>
+struct PartialFits<OcpAdmm, 10, Np> : std::bool_constant<first_block_fits_fixed<10, Np>()> {};
+
+LEGQP_TOOLS_INSTANTIATE_PARTIAL(OcpAdmm, 10, AdmmSettings);
+}  // namespace legqp::tools
