@@ -81,6 +81,8 @@ void check_horizon() {
       o.tol = 1e-6;
       o.polish = true;
     }
+    // ProxQP's default eps_abs is 1e-5 (an absolute residual bound): asked for the project's 1e-6 it gets 1e-7.
+    if (e.name == "prox-alm") o.tol = 1e-7;
     const tools::RunResult r = run_once(e.name, p, o, !admm);
     EXPECT_EQ(r.status, Status::kSolved);
     EXPECT_EQ(r.np, 0);

@@ -64,6 +64,8 @@ inline void solve_lower(const ML& L, MX& X, Eigen::Index n = -1) noexcept {
 template <class ML, class V>
 inline void solve_lower_transpose(const ML& L, V& x, Eigen::Index n = -1) noexcept {
   if (n < 0) n = L.rows();
+  // n never exceeds a fixed x's size; saying so keeps GCC's -Warray-bounds quiet on 1-element vectors.
+  if constexpr (V::SizeAtCompileTime != Eigen::Dynamic) n = std::min<Eigen::Index>(n, V::SizeAtCompileTime);
   for (Eigen::Index i = n - 1; i >= 0; --i) {
     double s = x[i];
     for (Eigen::Index k = i + 1; k < n; ++k) s -= L(k, i) * x[k];
