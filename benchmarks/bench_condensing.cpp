@@ -134,7 +134,7 @@ void print_figure(const std::vector<std::unique_ptr<Point>>& points) {
                 p->result.iterations, kkt, kkt <= 1e-6 ? " " : "*",
                 std::string(legqp::to_string(p->result.status)).c_str());
   }
-  std::printf("total, p90: over the timed solves; condense / solve / expand: means of the parts over the same solves.\n"
+  std::printf("total, p90: over the timed solves; condense / solve / expand: medians of the parts over the same solves.\n"
               "KKT: legqp::kkt_residual of the expanded solution on the original problem (* above 1e-6).\n");
 }
 

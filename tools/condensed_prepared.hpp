@@ -8,9 +8,11 @@
 /// the original problem. Warm runs warm-start the condensed solve from the condensed solution of the
 /// unperturbed problem, as the sparse runs do.
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "legqp/condensing/full_condensing.hpp"
 #include "legqp/condensing/partial_condensing.hpp"
@@ -20,22 +22,32 @@ namespace legqp::tools {
 
 namespace detail {
 
-/// Accumulated time of the three parts of the timed solves (means are reported).
+/// Times of the three parts of each timed solve; their medians are reported, like solve_us. The samples live
+/// in vectors whose capacity is grown in `reserve` (called from the untimed reset), so `add` never allocates
+/// while the clock runs.
 struct PartTimes {
-  double condense_s = 0.0, solve_s = 0.0, expand_s = 0.0;
-  long count = 0;
-  void add(double t_condense, double t_solve, double t_expand) noexcept {
-    condense_s += t_condense;
-    solve_s += t_solve;
-    expand_s += t_expand;
-    ++count;
+  std::vector<double> condense_s, solve_s, expand_s;
+  PartTimes() { reserve(); }
+  void reserve() {
+    if (condense_s.size() < condense_s.capacity()) return;
+    const std::size_t n = std::max<std::size_t>(1024, 2 * condense_s.capacity());
+    condense_s.reserve(n);
+    solve_s.reserve(n);
+    expand_s.reserve(n);
   }
-  void report(RunResult& out) const noexcept {
-    const double n = count > 0 ? static_cast<double>(count) : 1.0;
-    out.condense_us = condense_s / n * 1e6;
-    out.qp_solve_us = solve_s / n * 1e6;
-    out.expand_us = expand_s / n * 1e6;
+  void add(double t_condense, double t_solve, double t_expand) {
+    condense_s.push_back(t_condense);
+    solve_s.push_back(t_solve);
+    expand_s.push_back(t_expand);
   }
+  void report(RunResult& out) const {
+    out.condense_us = median_us(condense_s);
+    out.qp_solve_us = median_us(solve_s);
+    out.expand_us = median_us(expand_s);
+  }
+
+ private:
+  static double median_us(std::vector<double> v) { return sample_stats(v).median * 1e6; }
 };
 
 /// \brief What the condensed runs share: the original problem (the file's, or a perturbed copy for warm runs),
@@ -105,6 +117,7 @@ class PartialPrepared final : public CondensedRun<N> {
     }
   }
   void reset() noexcept override {
+    this->times_.reserve();
     if (this->warm_) *csol_ = *start_;
   }
   SolveInfo solve() noexcept override {
@@ -160,6 +173,7 @@ class FullPrepared final : public CondensedRun<N> {
     }
   }
   void reset() noexcept override {
+    this->times_.reserve();
     if (this->warm_) dsol_ = start_;  // same sizes: no allocation
   }
   SolveInfo solve() noexcept override {

@@ -54,9 +54,9 @@ struct RunResult {
   KktResidual kkt;          ///< `legqp::kkt_residual` on the original (uncondensed) problem that was solved
   int N = 0;                ///< horizon (0 for dense files)
   int np = 0;               ///< condensing blocks used (N: sparse, 0: fully condensed, dense files: 0)
-  double condense_us = 0.0; ///< condense_vectors time inside one timed solve (mean; 0 without condensing)
-  double qp_solve_us = 0.0; ///< the solver's time inside one timed solve of a condensed run (mean; 0 sparse)
-  double expand_us = 0.0;   ///< expansion time inside one timed solve (mean; 0 without condensing)
+  double condense_us = 0.0; ///< condense_vectors time inside one timed solve (median; 0 without condensing)
+  double qp_solve_us = 0.0; ///< the solver's time inside one timed solve of a condensed run (median; 0 sparse)
+  double expand_us = 0.0;   ///< expansion time inside one timed solve (median; 0 without condensing)
   Status warm_start_from = Status::kNotRun;  ///< status of the cold solve the warm start comes from
 };
 

@@ -1,10 +1,12 @@
 #pragma once
 // Condensing on the shared reference MPC problems (../shared/data/ocp, HPIPM's solutions) at every Np:
-// HPIPM's optimum mapped into the condensed problem is a KKT point there with the same objective, its expansion
-// gives HPIPM's solution back, and condense -> solve -> expand reaches HPIPM's objective with a small KKT residual
-// in the original problem (RiccatiIpm, balance mode, for Np >= 1; DualActiveSet for the dense problem). OcpAdmm
-// at eps 1e-6 with polishing on the condensed problem reaches it within 1e-6 (levels whose blocks fit its
-// fixed-size workspace). Which levels each TU checks follows LEGQP_EVERY_NP (tools/compiled_np.hpp).
+// HPIPM's optimum mapped into the condensed problem is a KKT point there with the same objective, and its
+// expansion gives HPIPM's solution back. The solves at each level (condense -> solve -> expand with RiccatiIpm
+// and OcpAdmm, judged in the original problem, allocations counted) are in tests/tools/test_registry_condensing.cpp:
+// they go through the tools' registry, which already instantiates every solver at every compiled level, so the
+// suite does not compile those instantiations twice. The fully condensed problem is solved here (check_dense) by
+// the fixed-size DualActiveSet, the path of ConvexMpc<N, 0, ...>. Which levels each TU checks follows
+// LEGQP_EVERY_NP (tools/compiled_np.hpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,8 +19,6 @@
 #include "io/ocp_json.hpp"
 #include "legqp/condensing/condensing.hpp"
 #include "legqp/solvers/dense/dual_active_set.hpp"
-#include "legqp/solvers/ocp/ocp_admm.hpp"
-#include "legqp/solvers/ocp/riccati_ipm.hpp"
 #include "test_paths.hpp"
 
 namespace legqp::test::ref {
@@ -42,17 +42,7 @@ struct Reference {
   }
 };
 
-inline legqp::IpmSettings balance() { return legqp::IpmSettings::for_mode(legqp::IpmMode::kBalance); }
-
-template <int N, class Cond>
-void check_partial_solve(const Reference<N>& ref, Cond& cond_, typename Cond::Target& cqp_);
-template <int N, class Cond>
-void check_partial_admm(const Reference<N>& ref, Cond& cond, const typename Cond::Target& cqp);
-
-/// What check_partial runs after the restriction/expansion checks.
-enum class With { kNothing, kIpm, kIpmAndAdmm };
-
-template <int N, int Np, With kWith = With::kIpm>
+template <int N, int Np>
 void check_partial(const Reference<N>& ref) {
   SCOPED_TRACE(testing::Message() << "N=" << N << " Np=" << Np);
   using Src = typename Reference<N>::L;
@@ -71,61 +61,12 @@ void check_partial(const Reference<N>& ref) {
   auto back = std::make_unique<legqp::OcpSolution<Src>>();
   cond->expand(*ref.qp, *csol, *back);
   EXPECT_LT(legqp::kkt_residual(*ref.qp, *back).max(), 1e-8);
-  if constexpr (kWith != With::kNothing) check_partial_solve(ref, *cond, *cqp);
-  if constexpr (kWith == With::kIpmAndAdmm && Np != N && legqp::tools::first_block_fits_fixed<N, Np>())
-    check_partial_admm(ref, *cond, *cqp);
-}
-
-// OcpAdmm (OSQP-class) at eps 1e-6 with polishing on the condensed problem, judged on the expansion.
-template <int N, class Cond>
-void check_partial_admm(const Reference<N>& ref, Cond& cond, const typename Cond::Target& cqp) {
-  SCOPED_TRACE("OcpAdmm eps 1e-6 + polish");
-  legqp::AdmmSettings s;
-  s.eps_abs = s.eps_rel = 1e-6;
-  s.polish = true;
-  auto solver = std::make_unique<legqp::OcpAdmm<typename Cond::Target>>(s);
-  auto cs = std::make_unique<typename Cond::TargetSolution>();
-  const legqp::SolveInfo info = solver->solve(cqp, *cs);
-  EXPECT_EQ(info.status, legqp::Status::kSolved) << legqp::to_string(info.status);
-  auto sol = std::make_unique<legqp::OcpSolution<typename Reference<N>::L>>();
-  cond.expand(*ref.qp, *cs, *sol);
-  EXPECT_NEAR(legqp::objective(*ref.qp, *sol), ref.obj, 1e-6 * std::abs(ref.obj));
-  const auto res = legqp::kkt_residual(*ref.qp, *sol);
-  EXPECT_LE(res.max(), 1e-6) << "stat " << res.stat << " eq " << res.eq << " ineq " << res.ineq << " comp " << res.comp
-                             << " it " << info.iterations;
 }
 
 /// check_partial at every level of a list.
-template <int N, With kWith, int... Ks>
+template <int N, int... Ks>
 void check_levels(const Reference<N>& ref, legqp::tools::NpList<Ks...>) {
-  (check_partial<N, Ks, kWith>(ref), ...);
-}
-
-template <int N, class Cond>
-void check_partial_solve(const Reference<N>& ref, Cond& cond_, typename Cond::Target& cqp_) {
-  using Src = typename Reference<N>::L;
-  auto* cond = &cond_;
-  auto* cqp = &cqp_;
-  // Solve the condensed problem and expand.
-  auto solver = std::make_unique<legqp::RiccatiIpm<typename Cond::Target>>(balance());
-  auto s = std::make_unique<typename Cond::TargetSolution>();
-  const legqp::SolveInfo info = solver->solve(*cqp, *s);
-  EXPECT_EQ(info.status, legqp::Status::kSolved);
-  auto sol = std::make_unique<legqp::OcpSolution<Src>>();
-  cond->expand(*ref.qp, *s, *sol);
-  const double f = legqp::objective(*ref.qp, *sol);
-  EXPECT_NEAR(f, ref.obj, 1e-8 * std::abs(ref.obj));
-  EXPECT_NEAR(legqp::objective(*cqp, *s) + cond->objective_offset(), f, 1e-10 * std::abs(f));
-  const auto res = legqp::kkt_residual(*ref.qp, *sol);
-  EXPECT_LE(res.max(), 1e-8) << "stat " << res.stat << " eq " << res.eq << " ineq " << res.ineq << " comp " << res.comp;
-  // Condense-vectors + solve + expand make no heap allocation.
-  legqp::test::AllocationWindow w;
-  for (int rep = 0; rep < 2; ++rep) {
-    cond->condense_vectors(*ref.qp, *cqp);
-    (void)solver->solve(*cqp, *s);
-    cond->expand(*ref.qp, *s, *sol);
-  }
-  EXPECT_EQ(w.count(), 0u);
+  (check_partial<N, Ks>(ref), ...);
 }
 
 template <int N>
@@ -165,6 +106,4 @@ void check_dense(const Reference<N>& ref) {
   }
   EXPECT_EQ(w.count(), 0u);
 }
-
-
 }  // namespace legqp::test::ref

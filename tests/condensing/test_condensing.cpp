@@ -344,19 +344,17 @@ TEST(Condensing, NoHeapAllocationAfterConstruction) {
 // ---------------------------------------------------------------- reference problem, N = 20
 
 // The levels whose condensing NoHeapAllocationAfterConstruction instantiates (the reference layout is
-// UniformOcpLayout<20, 0, 13, 12, 12, 16>): Np = 20, 7, 2, 1 (240 inputs in one block: RiccatiIpm's large-block
-// workspace) and the dense QP (see reference_checks.hpp; the other levels are in test_condensing_reference*.cpp).
-TEST(CondensingReference, N20SharedLevelsAndDenseReachHpipmObjective) {
+// UniformOcpLayout<20, 0, 13, 12, 12, 16>): Np = 20, 7, 2, 1 and the dense QP, solved by the fixed-size
+// DualActiveSet on its 240 variables (see reference_checks.hpp; the other levels are in
+// test_condensing_reference*.cpp, the solves at every level in tests/tools/test_registry_condensing.cpp).
+TEST(CondensingReference, N20SharedLevelsMapHpipmOptimumAndDenseReachesIt) {
   static_assert(std::is_same_v<legqp::io::MpcFileLayout<20>, legqp::UniformOcpLayout<20, 0, 13, 12, 12, 16>>);
   using namespace legqp::test::ref;
   Reference<20> ref("data/ocp/qp_N20.json");
   check_partial<20, 20>(ref);
-  // Not With::kIpmAndAdmm: OcpAdmm at eps 1e-6 + polish ends at a KKT residual of 2e-6 (inequality rows) at this
-  // level, above issue 5's 1e-6 -- an open gap of the ADMM, named in the closing note; N = 10 checks ADMM at 9, 3.
   check_partial<20, 7>(ref);
   check_partial<20, 2>(ref);
   check_partial<20, 1>(ref);
   check_dense<20>(ref);
 }
-
 }  // namespace

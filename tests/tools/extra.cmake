@@ -43,7 +43,8 @@ add_test(NAME tools.install_and_find_package
                  -DCMAKE_GENERATOR=${CMAKE_GENERATOR}
                  -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/install_test.cmake)
-set_tests_properties(tools.install_and_find_package PROPERTIES LABELS tools TIMEOUT 300
+# COST: the longest test (it compiles a consumer): a parallel ctest starts it first, beside the others.
+set_tests_properties(tools.install_and_find_package PROPERTIES LABELS tools TIMEOUT 300 COST 1000
                      PASS_REGULAR_EXPRESSION "legqp consumer: ok")
 
 # --- legqp-solve ------------------------------------------------------------------------------------

@@ -53,7 +53,9 @@ run_step("configure consumer" ${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR} -B ${co
          ${compiler_args} -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${prefix}
          -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON -Dlegqp_DIR=${prefix}/share/cmake/legqp
          -DLEGQP_EXAMPLES_DIR=${EXAMPLES_DIR})
-run_step("build consumer" ${CMAKE_COMMAND} --build ${consumer_build})
+# Its programs are separate TUs: build them side by side (this test is the suite's longest, ctest starts it first).
+cmake_host_system_information(RESULT cores QUERY NUMBER_OF_LOGICAL_CORES)
+run_step("build consumer" ${CMAKE_COMMAND} --build ${consumer_build} --parallel ${cores})
 file(READ ${consumer_build}/programs.txt programs)
 foreach(p ${programs})
   run_step("run ${p}" ${consumer_build}/${p})
