@@ -23,26 +23,48 @@
 #include "legqp/qp/ocp_qp.hpp"
 #include "legqp/solvers/admm/admm_common.hpp"
 #include "legqp/solvers/admm_settings.hpp"
+#include "legqp/solvers/ipm/ipm_core.hpp"
 
 namespace legqp {
 namespace detail {
 
-// Largest |m(i, j)| of each column folded into out (loops, so that empty blocks need no special case).
-template <class M, class V>
-inline void fold_col_absmax(const M& m, V& out) noexcept {
+// Largest |f rs_i cs_j m(i, j)| of each column folded into col_out (and of each row into row_out): the norms of a
+// diagonally scaled block without forming it (a condensed block can be over the fixed-size limit).
+template <class M, class VR, class VC, class OC>
+inline void fold_scaled_cols(const M& m, double f, const VR& rs, const VC& cs, OC& col_out) noexcept {
   for (Eigen::Index j = 0; j < m.cols(); ++j)
-    for (Eigen::Index i = 0; i < m.rows(); ++i) out[j] = std::max(out[j], std::abs(m(i, j)));
+    for (Eigen::Index i = 0; i < m.rows(); ++i) col_out[j] = std::max(col_out[j], std::abs(f * rs[i] * cs[j] * m(i, j)));
 }
-template <class M, class V>
-inline void fold_row_absmax(const M& m, V& out) noexcept {
+template <class M, class VR, class VC, class OC, class OR>
+inline void fold_scaled_both(const M& m, double f, const VR& rs, const VC& cs, OC& col_out, OR& row_out) noexcept {
   for (Eigen::Index j = 0; j < m.cols(); ++j)
-    for (Eigen::Index i = 0; i < m.rows(); ++i) out[i] = std::max(out[i], std::abs(m(i, j)));
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      const double v = std::abs(f * rs[i] * cs[j] * m(i, j));
+      col_out[j] = std::max(col_out[j], v);
+      row_out[i] = std::max(row_out[i], v);
+    }
 }
-// dst += lhs * rhs for fixed-size blocks, any of whose sizes may be 0 (then there is nothing to add).
+// dst = f diag(rs) src diag(cs), coefficient by coefficient (no temporary on heap blocks).
+template <class D, class M, class VR, class VC>
+inline void scale_block(D& dst, double f, const VR& rs, const M& src, const VC& cs) noexcept {
+  for (Eigen::Index j = 0; j < src.cols(); ++j)
+    for (Eigen::Index i = 0; i < src.rows(); ++i) dst(i, j) = f * rs[i] * cs[j] * src(i, j);
+}
+template <class X>
+inline constexpr bool kFixedExpr = X::RowsAtCompileTime != Eigen::Dynamic && X::ColsAtCompileTime != Eigen::Dynamic;
+// dst += lhs * rhs, any of whose sizes may be 0 (then there is nothing to add). Fixed blocks keep Eigen's fixed
+// product; a matrix-matrix product with a heap operand is coefficient-based (lazyProduct), because Eigen's GEMM
+// takes its blocking workspace from the heap for dynamic sizes. Matrix-vector products use GEMV, whose scratch
+// is on the stack.
 template <class Dst, class L, class R>
 inline void mul_add(Dst&& dst, const L& lhs, const R& rhs) noexcept {
-  if constexpr (L::RowsAtCompileTime != 0 && L::ColsAtCompileTime != 0 && R::ColsAtCompileTime != 0)
-    dst.noalias() += lhs * rhs;
+  using D = std::remove_cv_t<std::remove_reference_t<Dst>>;
+  if constexpr (L::RowsAtCompileTime != 0 && L::ColsAtCompileTime != 0 && R::ColsAtCompileTime != 0) {
+    if constexpr (R::ColsAtCompileTime == 1 || (kFixedExpr<D> && kFixedExpr<L> && kFixedExpr<R>))
+      dst.noalias() += lhs * rhs;
+    else
+      dst.noalias() += lhs.lazyProduct(rhs);
+  }
 }
 template <class V>
 inline double inf_norm(const V& v) noexcept {
@@ -52,20 +74,23 @@ inline double inf_norm(const V& v) noexcept {
 }
 
 /// Per-stage workspace of OcpAdmm: the matrices last seen, the scaled problem, the iterates, scratch.
-/// Rows of a stage are ordered [input boxes, state boxes, general rows].
+/// Rows of a stage are ordered [input boxes, state boxes, general rows]. Blocks with an input or row dimension are
+/// `BigMat`: fixed-size when small, heap-allocated once here when a condensed stage is over the fixed-size limit.
 template <class Shape>
 struct OcpAdmmStage {
   static constexpr int nx = Shape::nx, nu = Shape::nu, nbx = Shape::nbx, nbu = Shape::nbu, ng = Shape::ng,
                        nx_next = Shape::nx_next;
   static constexpr int m = nbu + nbx + ng;
+  // The convexity test's [R S; S' Q] as a heap block when it is over the limit (else the test keeps it on the stack).
+  static constexpr int nh_big = kFitsFixed<nx + nu, nx + nu> ? 0 : nx + nu;
   // Matrices of the last setup: a solve with equal matrices reuses the scaling and the factorisation.
-  Mat<nx_next, nx> A0 = Mat<nx_next, nx>::Zero();
-  Mat<nx_next, nu> B0 = Mat<nx_next, nu>::Zero();
+  BigMat<nx_next, nx> A0;
+  BigMat<nx_next, nu> B0;
   Mat<nx, nx> Q0 = Mat<nx, nx>::Zero();
-  Mat<nu, nx> S0 = Mat<nu, nx>::Zero();
-  Mat<nu, nu> R0 = Mat<nu, nu>::Zero();
-  Mat<ng, nx> C0 = Mat<ng, nx>::Zero();
-  Mat<ng, nu> D0 = Mat<ng, nu>::Zero();
+  BigMat<nu, nx> S0;
+  BigMat<nu, nu> R0;
+  BigMat<ng, nx> C0;
+  BigMat<ng, nu> D0;
   std::array<int, nbu> idxbu{};
   std::array<int, nbx> idxbx{};
   // Ruiz scaling: x = dx .* x_hat, u = du .* u_hat, scaled row = e .* row; edyn scales the dynamics rows.
@@ -78,16 +103,16 @@ struct OcpAdmmStage {
   Vec<m> nrow = Vec<m>::Zero();
   Vec<nx_next> ndyn = Vec<nx_next>::Zero();
   // Scaled problem.
-  Mat<nx_next, nx> A = Mat<nx_next, nx>::Zero();
-  Mat<nx_next, nu> B = Mat<nx_next, nu>::Zero();
+  BigMat<nx_next, nx> A;
+  BigMat<nx_next, nu> B;
   Vec<nx_next> b = Vec<nx_next>::Zero();
   Mat<nx, nx> Q = Mat<nx, nx>::Zero();
-  Mat<nu, nx> S = Mat<nu, nx>::Zero();
-  Mat<nu, nu> R = Mat<nu, nu>::Zero();
+  BigMat<nu, nx> S;
+  BigMat<nu, nu> R;
   Vec<nx> q = Vec<nx>::Zero();
   Vec<nu> r = Vec<nu>::Zero();
-  Mat<ng, nx> C = Mat<ng, nx>::Zero();
-  Mat<ng, nu> D = Mat<ng, nu>::Zero();
+  BigMat<ng, nx> C;
+  BigMat<ng, nu> D;
   Vec<nbu> abu = Vec<nbu>::Ones();  // coefficient of a box row after scaling
   Vec<nbx> abx = Vec<nbx>::Ones();
   Vec<m> lo = Vec<m>::Zero(), hi = Vec<m>::Zero();
@@ -102,18 +127,55 @@ struct OcpAdmmStage {
   // Polish: target of each active row and its weight 1/delta (0 when inactive).
   Vec<m> target = Vec<m>::Zero(), rho_p = Vec<m>::Zero();
   std::array<int, m> act{};
+  // Scratch of the factorisation: the stage Hessian's input blocks (Ru becomes R + B'PB, Sx becomes S + B'PA),
+  // the row-weighted rows and B'P; kept here so that no large block lives on the stack.
+  BigMat<nu, nu> Ru;
+  BigMat<nu, nx> Sx;
+  BigMat<ng, nu> WD;
+  BigMat<ng, nx> WC;
+  BigMat<nu, nx_next> BP;
+  BigMat<nh_big, nh_big> H;
+
+  OcpAdmmStage() {
+    allocate(A0, nx_next, nx);
+    allocate(B0, nx_next, nu);
+    allocate(S0, nu, nx);
+    allocate(R0, nu, nu);
+    allocate(C0, ng, nx);
+    allocate(D0, ng, nu);
+    allocate(A, nx_next, nx);
+    allocate(B, nx_next, nu);
+    allocate(S, nu, nx);
+    allocate(R, nu, nu);
+    allocate(C, ng, nx);
+    allocate(D, ng, nu);
+    allocate(Ru, nu, nu);
+    allocate(Sx, nu, nx);
+    allocate(WD, ng, nu);
+    allocate(WC, ng, nx);
+    allocate(BP, nu, nx_next);
+    allocate(H, nh_big, nh_big);
+  }
 };
 
-/// Cached Riccati factorisation of one stage: u = K x + kv, value function 1/2 x'P x + p'x.
+/// Cached Riccati factorisation of one stage: u = K x + kv, value function 1/2 x'P x + p'x. The input Hessian's
+/// Cholesky factor is Eigen's fixed-size LLT when nu x nu fits, else a heap block factorised in place.
 template <class Shape>
 struct OcpAdmmFactor {
   static constexpr int nx = Shape::nx, nu = Shape::nu;
-  using Llt = std::conditional_t<(nu > 0), Eigen::LLT<Mat<nu, nu>>, char>;
+  static constexpr bool kLarge = !kFitsFixed<nu, nu>;
+  using Llt = std::conditional_t<(nu > 0 && !kLarge), Eigen::LLT<Mat<nu, nu>>, char>;
   Llt llt{};
-  Mat<nu, nx> K = Mat<nu, nx>::Zero();
+  BigMat<kLarge ? nu : 0, kLarge ? nu : 0> L;  // lower factor (kLarge only)
+  BigMat<nu, nx> K;
   Mat<nx, nx> P = Mat<nx, nx>::Zero();
   Vec<nx> p = Vec<nx>::Zero();
   Vec<nu> kv = Vec<nu>::Zero();
+
+  OcpAdmmFactor() {
+    allocate(L, kLarge ? nu : 0, kLarge ? nu : 0);
+    allocate(K, nu, nx);
+  }
 };
 
 }  // namespace detail
@@ -131,7 +193,9 @@ class OcpAdmm;
 /// lam_u = max(y, 0), lam_l = max(-y, 0), and pi solves the state stationarity rows exactly.
 ///
 /// \par Allocation
-/// none (all storage is part of the object; make it a member or put it on the heap for long horizons).
+/// none in solve(): all storage is part of the object, fixed-size where a block fits `kFixedStorageMaxElements`
+/// and heap-allocated once, in the constructor, where it does not (condensed stages with many inputs and rows:
+/// N = 20, Np = 1 has 240 inputs and 320 general rows in one stage). Make it a member or put it on the heap.
 template <class Layout>
 class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
  public:
@@ -195,13 +259,13 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
   }
 
   // Each stage's Hessian [R S; S' Q] must be positive semidefinite (on u alone where x_0 is data).
-  bool convex() const noexcept {
+  bool convex() noexcept {
     bool ok = true;
     for_each_stage(
-        [&](int k, const auto& w) {
+        [&](int k, auto& w) {
           using W = Plain<decltype(w)>;
           constexpr int nx = W::nx, nu = W::nu, n = nx + nu;
-          if constexpr (n > 0) {
+          if constexpr (n > 0 && W::nh_big == 0) {
             Mat<n, n> H;
             H.template topLeftCorner<nu, nu>() = w.R0;
             H.template topRightCorner<nu, nx>() = w.S0;
@@ -215,6 +279,25 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
             const double tol = 1e-9 * (1.0 + H.cwiseAbs().maxCoeff());
             Eigen::LDLT<Mat<n, n>> ldlt(H);
             for (int i = 0; i < n; ++i) ok = ok && ldlt.vectorD()[i] >= -tol;
+          } else if constexpr (n > 0) {
+            // Heap block: an LDLT there would allocate, so test H + tol I > 0 by an in-place Cholesky instead
+            // (the same criterion up to the tolerance: no eigenvalue below -tol).
+            auto& H = w.H;
+            H.topLeftCorner(nu, nu) = w.R0;
+            H.topRightCorner(nu, nx) = w.S0;
+            H.bottomLeftCorner(nx, nu) = w.S0.transpose();
+            H.bottomRightCorner(nx, nx) = w.Q0;
+            if (k == 0) {
+              H.topRightCorner(nu, nx).setZero();
+              H.bottomLeftCorner(nx, nu).setZero();
+              H.bottomRightCorner(nx, nx).setZero();
+            }
+            double hmax = 0.0;
+            for (Eigen::Index j = 0; j < n; ++j)
+              for (Eigen::Index i = 0; i < n; ++i) hmax = std::max(hmax, std::abs(H(i, j)));
+            const double tol = 1e-9 * (1.0 + hmax);
+            H.diagonal().array() += tol;
+            ok = ok && detail::cholesky_lower_cols(H, n, 0.0, 0.0) == detail::CholResult::kOk;
           }
         },
         w_);
@@ -243,12 +326,10 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
             w.nrow.setZero();
             w.ndyn.setZero();
             const bool free_x = k > 0;
-            detail::fold_col_absmax((c_ * w.du * w.du.transpose()).cwiseProduct(w.R0), w.ncu);
+            detail::fold_scaled_cols(w.R0, c_, w.du, w.du, w.ncu);
             if (free_x) {
-              detail::fold_col_absmax((c_ * w.dx * w.dx.transpose()).cwiseProduct(w.Q0), w.ncx);
-              const Mat<W::nu, W::nx> Ss = (c_ * w.du * w.dx.transpose()).cwiseProduct(w.S0);
-              detail::fold_col_absmax(Ss, w.ncx);
-              detail::fold_col_absmax(Ss.transpose(), w.ncu);
+              detail::fold_scaled_cols(w.Q0, c_, w.dx, w.dx, w.ncx);
+              detail::fold_scaled_both(w.S0, c_, w.du, w.dx, w.ncx, w.ncu);
             }
             for (int i = 0; i < nbu; ++i) {
               const double v = w.e[i] * w.du[w.idxbu[i]];
@@ -262,25 +343,13 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
             }
             if constexpr (ng > 0) {
               const Vec<ng> eg = w.e.template tail<ng>();
-              const Mat<ng, W::nu> Ds = (eg * w.du.transpose()).cwiseProduct(w.D0);
-              detail::fold_col_absmax(Ds, w.ncu);
               Vec<ng> rn = Vec<ng>::Zero();
-              detail::fold_row_absmax(Ds, rn);
-              if (free_x) {
-                const Mat<ng, W::nx> Cs = (eg * w.dx.transpose()).cwiseProduct(w.C0);
-                detail::fold_col_absmax(Cs, w.ncx);
-                detail::fold_row_absmax(Cs, rn);
-              }
+              detail::fold_scaled_both(w.D0, 1.0, eg, w.du, w.ncu, rn);
+              if (free_x) detail::fold_scaled_both(w.C0, 1.0, eg, w.dx, w.ncx, rn);
               w.nrow.template tail<ng>() = rn;
             }
-            const Mat<W::nx_next, W::nu> Bs = (w.edyn * w.du.transpose()).cwiseProduct(w.B0);
-            detail::fold_col_absmax(Bs, w.ncu);
-            detail::fold_row_absmax(Bs, w.ndyn);
-            if (free_x) {
-              const Mat<W::nx_next, W::nx> As = (w.edyn * w.dx.transpose()).cwiseProduct(w.A0);
-              detail::fold_col_absmax(As, w.ncx);
-              detail::fold_row_absmax(As, w.ndyn);
-            }
+            detail::fold_scaled_both(w.B0, 1.0, w.edyn, w.du, w.ncu, w.ndyn);
+            if (free_x) detail::fold_scaled_both(w.A0, 1.0, w.edyn, w.dx, w.ncx, w.ndyn);
           },
           w_);
       // The -I of row k on x_{k+1}.
@@ -312,13 +381,11 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
             using W = Plain<decltype(w)>;
             w.ncu.setZero();
             w.ncx.setZero();
-            detail::fold_col_absmax((c_ * w.du * w.du.transpose()).cwiseProduct(w.R0), w.ncu);
+            detail::fold_scaled_cols(w.R0, c_, w.du, w.du, w.ncu);
             qn = std::max(qn, detail::inf_norm((c_ * w.du.cwiseProduct(st.r)).eval()));
             if (k > 0) {
-              detail::fold_col_absmax((c_ * w.dx * w.dx.transpose()).cwiseProduct(w.Q0), w.ncx);
-              const Mat<W::nu, W::nx> Ss = (c_ * w.du * w.dx.transpose()).cwiseProduct(w.S0);
-              detail::fold_col_absmax(Ss, w.ncx);
-              detail::fold_col_absmax(Ss.transpose(), w.ncu);
+              detail::fold_scaled_cols(w.Q0, c_, w.dx, w.dx, w.ncx);
+              detail::fold_scaled_both(w.S0, c_, w.du, w.dx, w.ncx, w.ncu);
               sum += w.ncx.sum();
               count += W::nx;
               qn = std::max(qn, detail::inf_norm((c_ * w.dx.cwiseProduct(st.q)).eval()));
@@ -338,13 +405,13 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
         [&](int, auto& w) {
           using W = Plain<decltype(w)>;
           constexpr int nbu = W::nbu, nbx = W::nbx, ng = W::ng;
-          w.R = (c_ * w.du * w.du.transpose()).cwiseProduct(w.R0);
-          w.S = (c_ * w.du * w.dx.transpose()).cwiseProduct(w.S0);
-          w.Q = (c_ * w.dx * w.dx.transpose()).cwiseProduct(w.Q0);
+          detail::scale_block(w.R, c_, w.du, w.R0, w.du);
+          detail::scale_block(w.S, c_, w.du, w.S0, w.dx);
+          detail::scale_block(w.Q, c_, w.dx, w.Q0, w.dx);
           if constexpr (ng > 0) {
             const Vec<ng> eg = w.e.template tail<ng>();
-            w.C = (eg * w.dx.transpose()).cwiseProduct(w.C0);
-            w.D = (eg * w.du.transpose()).cwiseProduct(w.D0);
+            detail::scale_block(w.C, 1.0, eg, w.C0, w.dx);
+            detail::scale_block(w.D, 1.0, eg, w.D0, w.du);
           }
           for (int i = 0; i < nbu; ++i) w.abu[i] = w.e[i] * w.du[w.idxbu[i]];
           for (int i = 0; i < nbx; ++i) w.abx[i] = w.e[nbu + i] * w.dx[w.idxbx[i]];
@@ -356,8 +423,8 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
           auto& w = std::get<0>(cur);
           auto& wn = std::get<0>(nxt);
           const auto inv = wn.dx.cwiseInverse().eval();
-          w.A = (inv * w.dx.transpose()).cwiseProduct(w.A0);
-          w.B = (inv * w.du.transpose()).cwiseProduct(w.B0);
+          detail::scale_block(w.A, 1.0, inv, w.A0, w.dx);
+          detail::scale_block(w.B, 1.0, inv, w.B0, w.du);
         },
         w_);
   }
@@ -414,11 +481,13 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
 
   // ---- Riccati factorisation and solve -----------------------------------------------------------------------
 
-  // Stage Hessian of the x-update: [R S; S' Q] + sigma I + rows' * diag(weights) * rows.
-  template <class W, class V>
-  static void stage_hessian(const W& w, const V& wt, double sigma, Mat<W::nu, W::nu>& Ru, Mat<W::nu, W::nx>& Sx,
-                            Mat<W::nx, W::nx>& Qx) noexcept {
+  // Stage Hessian of the x-update: [R S; S' Q] + sigma I + rows' * diag(weights) * rows, into the stage's Ru, Sx
+  // and Qx.
+  template <class W, class V, class MQ>
+  static void stage_hessian(W& w, const V& wt, double sigma, MQ& Qx) noexcept {
     constexpr int nbu = W::nbu, nbx = W::nbx, ng = W::ng;
+    auto& Ru = w.Ru;
+    auto& Sx = w.Sx;
     Ru = w.R;
     Ru.diagonal().array() += sigma;
     Qx = w.Q;
@@ -428,11 +497,38 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
     for (int i = 0; i < nbx; ++i) Qx(w.idxbx[i], w.idxbx[i]) += wt[nbu + i] * w.abx[i] * w.abx[i];
     if constexpr (ng > 0) {
       const Vec<ng> wg = wt.template tail<ng>();
-      const Mat<ng, W::nu> WD = wg.asDiagonal() * w.D;
-      const Mat<ng, W::nx> WC = wg.asDiagonal() * w.C;
-      detail::mul_add(Ru, w.D.transpose(), WD);
-      detail::mul_add(Sx, WD.transpose(), w.C);
-      detail::mul_add(Qx, w.C.transpose(), WC);
+      w.WD.noalias() = wg.asDiagonal() * w.D;
+      w.WC.noalias() = wg.asDiagonal() * w.C;
+      detail::mul_add(Ru, w.D.transpose(), w.WD);
+      detail::mul_add(Sx, w.WD.transpose(), w.C);
+      detail::mul_add(Qx, w.C.transpose(), w.WC);
+    }
+  }
+
+  // Cholesky of the stage's reduced input Hessian into f: Eigen's LLT on fixed blocks, the in-place column
+  // kernel on heap blocks (Eigen's blocked LLT would take heap scratch there). False on a non-positive pivot.
+  template <class F, class M>
+  static bool factor_inputs(F& f, const M& Rb) noexcept {
+    if constexpr (F::kLarge) {
+      f.L = Rb;
+      return detail::cholesky_lower_cols(f.L, F::nu, 0.0, 0.0) == detail::CholResult::kOk;
+    } else {
+      f.llt.compute(Rb);
+      return f.llt.info() == Eigen::Success && f.llt.matrixLLT().diagonal().minCoeff() > 0.0;
+    }
+  }
+
+  // X <- Rb^{-1} X, column by column, with the factor of factor_inputs.
+  template <class F, class X>
+  static void solve_inputs(const F& f, X& X_) noexcept {
+    if constexpr (F::kLarge) {
+      if constexpr (X::ColsAtCompileTime != 0)  // (a first stage with x_0 eliminated has K of 0 columns)
+        for (Eigen::Index j = 0; j < X_.cols(); ++j) {
+          detail::solve_lower_cols(f.L, F::nu, X_.col(j));
+          detail::solve_lower_transpose_cols(f.L, F::nu, X_.col(j));
+        }
+    } else {
+      f.llt.solveInPlace(X_);
     }
   }
 
@@ -442,10 +538,8 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
     {
       auto& w = w_.terminal();
       using W = Plain<decltype(w)>;
-      Mat<W::nu, W::nu> Ru;
-      Mat<W::nu, W::nx> Sx;
       Mat<W::nx, W::nx> Qx;
-      stage_hessian(w, for_polish ? w.rho_p : w.rho, sigma, Ru, Sx, Qx);
+      stage_hessian(w, for_polish ? w.rho_p : w.rho, sigma, Qx);
       F.terminal().P = Qx;
     }
     for_each_step_reverse(
@@ -455,30 +549,26 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
           const auto& fn = std::get<1>(nxt);
           using W = Plain<decltype(w)>;
           constexpr int nu = W::nu, nx = W::nx;
-          Mat<nu, nu> Ru;
-          Mat<nu, nx> Sx;
           Mat<nx, nx> Qx;
-          stage_hessian(w, for_polish ? w.rho_p : w.rho, sigma, Ru, Sx, Qx);
+          stage_hessian(w, for_polish ? w.rho_p : w.rho, sigma, Qx);
           Mat<W::nx_next, nx> PA = Mat<W::nx_next, nx>::Zero();
           detail::mul_add(PA, fn.P, w.A);
           Mat<nx, nx> Pk = Qx;
           detail::mul_add(Pk, w.A.transpose(), PA);
           if constexpr (nu > 0) {
-            Mat<nu, W::nx_next> BP = Mat<nu, W::nx_next>::Zero();
-            detail::mul_add(BP, w.B.transpose(), fn.P);
-            Mat<nu, nu> Rb = Ru;
-            detail::mul_add(Rb, BP, w.B);
-            Mat<nu, nx> Sb = Sx;
-            detail::mul_add(Sb, BP, w.A);
-            f.llt.compute(Rb);
-            if (f.llt.info() != Eigen::Success || !(f.llt.matrixLLT().diagonal().minCoeff() > 0.0)) {
+            // Rb = Ru + B'PB and Sb = Sx + B'PA, accumulated in place.
+            w.BP.setZero();
+            detail::mul_add(w.BP, w.B.transpose(), fn.P);
+            detail::mul_add(w.Ru, w.BP, w.B);
+            detail::mul_add(w.Sx, w.BP, w.A);
+            if (!factor_inputs(f, w.Ru)) {
               ok = false;
               return;
             }
-            f.K = Sb;
-            f.llt.solveInPlace(f.K);
+            f.K = w.Sx;
+            solve_inputs(f, f.K);
             f.K = -f.K;
-            detail::mul_add(Pk, Sb.transpose(), f.K);
+            detail::mul_add(Pk, w.Sx.transpose(), f.K);
           }
           f.P = 0.5 * (Pk + Pk.transpose());
         },
@@ -519,7 +609,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
             Vec<W::nu> rb = w.gu;
             detail::mul_add(rb, w.B.transpose(), h);
             f.kv = rb;
-            f.llt.solveInPlace(f.kv);
+            solve_inputs(f, f.kv);
             f.kv = -f.kv;
             detail::mul_add(f.p, f.K.transpose(), rb);
           }
