@@ -87,6 +87,15 @@ inline int guess_active(RowKind k, double z, double y, double lo, double hi) noe
   return 0;
 }
 
+/// Side of [lo, hi] that a polished row value v breaks by more than rounding (-1 lower, +1 upper, 0 neither): such
+/// a row joins the polish's active set for the next pass.
+inline int violated_side(double v, double lo, double hi) noexcept {
+  constexpr double kTol = 1e-9;
+  if (std::isfinite(lo) && v < lo - kTol * (1.0 + std::abs(lo))) return -1;
+  if (std::isfinite(hi) && v > hi + kTol * (1.0 + std::abs(hi))) return 1;
+  return 0;
+}
+
 /// Whether a polished point replaces the ADMM one: its worse residual must improve on the ADMM point's worse one.
 /// (OSQP asks both residuals to improve; on the MPC problems the polish trades a 1e-8 dual residual for a 1e-5
 /// primal one, which this rule accepts.)

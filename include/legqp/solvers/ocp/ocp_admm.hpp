@@ -219,7 +219,10 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
   using Work = StageArray<Layout, detail::OcpAdmmStage>;
   using Factors = StageArray<Layout, detail::OcpAdmmFactor>;
   static constexpr int nx0 = Problem::nx0;
-  static constexpr int kPolishPasses = 3;  // active-set corrections of the polish
+  static constexpr int kPolishPasses = 6;  // active-set corrections of the polish
+  static constexpr int kRefineGrowth = 10;      // polish refinement: at most this many times polish_refine_iter steps
+  static constexpr double kRefineTol = 1e-10;   // scaled KKT residual at which refinement stops early
+  static constexpr double kRefineStall = 0.95;  // and the per-step decrease below which it stops paying
 
   template <class T>
   using Plain = std::remove_cv_t<std::remove_reference_t<T>>;
@@ -916,7 +919,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
   }
 
   // OSQP's polish: equality QP on the guessed active set, regularised by delta, then refined against the exact
-  // system. Works on the iterate in place; restores the ADMM point unless both residuals improve.
+  // system. Works on the iterate in place; restores the ADMM point unless the worse of its residuals improves.
   void polish(SolveInfo& info, detail::admm::Residuals& res) noexcept {
     const double delta = settings_.delta;
     for_each_stage(
@@ -933,8 +936,12 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
           w.y_prev = w.y;
         },
         w_);
-    // Rows whose multiplier comes out with the wrong sign leave the active set and the polish is redone
-    // (dependent active rows, such as a fixed input and a friction row through it, split y arbitrarily).
+    // Active-set corrections, redone until the set settles (at most kPolishPasses solves): rows whose multiplier
+    // comes out with the wrong sign leave the set (dependent active rows, such as a fixed input and a friction row
+    // through it, split y arbitrarily), and rows the polished point breaks join it. The latter are rows active at
+    // the optimum with a tiny multiplier that the ADMM point still leaves slack: along nearly flat cost directions
+    // (force distributions weighted 1e-5 in the MPC) ADMM reaches the objective long before the point, and the
+    // equality QP without such a row slides past its bound (N = 20, Np = 7: one friction row, by 3e-2).
     for (int pass = 0; pass < kPolishPasses; ++pass) {
       for_each_step([&](int, auto cur, auto) { std::get<0>(cur).bt = std::get<0>(cur).b; }, w_);
       ++info.factorizations;
@@ -960,16 +967,30 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
             w.y = w.rho_p.cwiseProduct(w.cx - w.target);
           },
           w_);
-      for (int j = 0; j < settings_.polish_refine_iter; ++j) {
+      // Refinement: OSQP's polish_refine_iter steps, then more (up to kRefineGrowth times as many) while the exact
+      // residual is above kRefineTol and still falling. Each step removes only delta / (lambda + delta) of the
+      // regularisation's error along a direction of curvature lambda; nearly flat directions (the MPC's force
+      // distributions, weighted 1e-5) need more than three steps.
+      const int min_steps = settings_.polish_refine_iter;
+      const int max_steps = kRefineGrowth * min_steps;
+      double r_prev = kInf;
+      for (int j = 0; j < max_steps; ++j) {
         polish_stationarity();  // (gu, gx) = current stationarity residual = -r1
+        double r = 0.0;
         for_each_stage(
-            [&](int, auto& w) {
+            [&](int k, auto& w) {
               rows_apply(w, w.u, w.x, w.cx);
               w.tmp = w.target - w.cx;  // r2 on active rows (rho_p = 0 elsewhere)
+              r = std::max(r, detail::inf_norm(w.gu));
+              if (k > 0) r = std::max(r, detail::inf_norm(w.gx));
+              for (int i = 0; i < w.tmp.size(); ++i)
+                if (w.act[i] != 0) r = std::max(r, std::abs(w.tmp[i]));
               w.cx = w.rho_p.cwiseProduct(w.tmp);
               rows_apply_t(w, w.cx, -1.0, w.gu, w.gx);
             },
             w_);
+        if (j >= min_steps && (r <= kRefineTol || r > kRefineStall * r_prev)) break;
+        r_prev = r;
         for_each_step(
             [&](int, auto cur, auto nxt) {
               auto& w = std::get<0>(cur);
@@ -993,12 +1014,22 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
       bool dropped = false;
       for_each_stage(
           [&](int, auto& w) {
-            for (int i = 0; i < w.y.size(); ++i)
+            rows_apply(w, w.u, w.x, w.cx);
+            for (int i = 0; i < w.y.size(); ++i) {
               if (w.kind[i] != detail::admm::RowKind::kEq && w.act[i] * w.y[i] < 0.0) {
                 w.act[i] = 0;
                 w.rho_p[i] = w.target[i] = 0.0;
                 dropped = true;
+              } else if (w.act[i] == 0 && w.kind[i] != detail::admm::RowKind::kLoose) {
+                const int side = detail::admm::violated_side(w.cx[i], w.lo[i], w.hi[i]);
+                if (side != 0) {
+                  w.act[i] = side;
+                  w.target[i] = side < 0 ? w.lo[i] : w.hi[i];
+                  w.rho_p[i] = 1.0 / delta;
+                  dropped = true;
+                }
               }
+            }
           },
           w_);
       if (!dropped) break;
