@@ -178,6 +178,87 @@ TEST(OcpAdmmSmall, InvalidAndNonConvexInputs) {
   EXPECT_EQ(solver.solve(qp, sol).status, Status::kSolved);
 }
 
+namespace {
+
+// Stages over the fixed-size limit (80 inputs: R has 6400 coefficients, D 90 x 80): the heap-block workspace.
+using LargeLayout = legqp::UniformOcpLayout<3, 0, 6, 80, 80, 90, 2>;
+using LargeQp = legqp::OcpQp<LargeLayout>;
+using LargeSol = legqp::OcpSolution<LargeLayout>;
+static_assert(!legqp::kFitsFixed<80, 80> && !legqp::kFitsFixed<90, 80>);
+
+std::unique_ptr<LargeQp> random_large_qp(unsigned seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  auto qp = std::make_unique<LargeQp>();
+  legqp::for_each_stage(
+      [&](int, auto& st) {
+        using St = std::remove_reference_t<decltype(st)>;
+        for (int i = 0; i < St::nx_next; ++i) {
+          for (int j = 0; j < St::nx; ++j) st.A(i, j) = (i == j ? 1.0 : 0.0) + 0.1 * U(gen);
+          for (int j = 0; j < St::nu; ++j) st.B(i, j) = 0.2 * U(gen);
+          st.b[i] = 0.3 * U(gen);
+        }
+        legqp::Mat<St::nx, St::nx> M;
+        for (int i = 0; i < St::nx; ++i)
+          for (int j = 0; j < St::nx; ++j) M(i, j) = U(gen);
+        st.Q = M.transpose() * M + legqp::Mat<St::nx, St::nx>::Identity();
+        st.R.setIdentity();
+        st.R *= 0.5;
+        for (int i = 0; i < St::nx; ++i) st.q[i] = 2.0 * U(gen);
+        for (int i = 0; i < St::nu; ++i) st.r[i] = 2.0 * U(gen);
+        st.lbu.setConstant(-0.3);
+        st.ubu.setConstant(0.3);
+        st.lbx.setConstant(-1.5);
+        st.ubx.setConstant(1.0);
+        for (int i = 0; i < St::ng; ++i) {
+          for (int j = 0; j < St::nx; ++j) st.C(i, j) = 0.1 * U(gen);
+          for (int j = 0; j < St::nu; ++j) st.D(i, j) = 0.3 * U(gen);
+          st.lg[i] = -0.2;
+          st.ug[i] = 0.25;
+        }
+      },
+      qp->stages);
+  return qp;
+}
+
+}  // namespace
+
+TEST(OcpAdmmLarge, BlocksOverTheFixedSizeLimitReachKktWithoutAllocating) {
+  auto qp = random_large_qp(7);
+  AdmmSettings s;
+  s.eps_abs = s.eps_rel = 1e-7;
+  s.polish = true;
+  auto solver = std::make_unique<OcpAdmm<LargeQp>>(s);
+  auto sol = std::make_unique<LargeSol>();
+  const auto info = solver->solve(*qp, *sol);
+  ASSERT_EQ(info.status, Status::kSolved) << legqp::to_string(info.status);
+  const auto res = legqp::kkt_residual(*qp, *sol);
+  EXPECT_LE(res.max(), 1e-6) << "stat " << res.stat << " eq " << res.eq << " ineq " << res.ineq << " comp "
+                             << res.comp << " polished " << solver->polished();
+  double lam = 0.0;
+  legqp::for_each_stage([&](int, const auto& ss) { lam += ss.lam_ubu.sum() + ss.lam_lbu.sum() + ss.lam_ug.sum(); },
+                        sol->stages);
+  EXPECT_GT(lam, 1e-3);  // bounds and general rows are active: the splitting is exercised
+  // Repeated solves (cold, warm, and after a matrix change: setup and refactorisation) allocate nothing.
+  auto qp2 = std::make_unique<LargeQp>(*qp);
+  qp2->stage<1>().R(3, 3) *= 1.5;
+  int solved = 0;
+  {
+    legqp::test::AllocationWindow window;
+    for (int i = 0; i < 2; ++i) {
+      solved += solver->solve(*qp, *sol).ok();
+      solved += solver->solve(*qp, *sol, legqp::WarmStart::kPrimalDual).ok();
+      solved += solver->solve(*qp2, *sol).ok();
+    }
+    EXPECT_EQ(window.count(), 0u);
+  }
+  EXPECT_EQ(solved, 6);
+  // The convexity test on a heap block (the in-place Cholesky of H + tol I).
+  qp2->stage<1>().R(5, 5) = -1.0;
+  EXPECT_EQ(solver->solve(*qp2, *sol).status, Status::kNotConvex);
+  EXPECT_EQ(solver->solve(*qp, *sol).status, Status::kSolved);
+}
+
 TEST(OcpAdmmCache, FactorisationReusedWhenOnlyVectorsChange) {
   auto qp = load<10>("data/ocp/qp_N10.json");
   using L = legqp::io::MpcFileLayout<10>;

@@ -1011,7 +1011,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
             },
             w_);
       }
-      bool dropped = false;
+      bool changed = false;
       for_each_stage(
           [&](int, auto& w) {
             rows_apply(w, w.u, w.x, w.cx);
@@ -1019,20 +1019,20 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
               if (w.kind[i] != detail::admm::RowKind::kEq && w.act[i] * w.y[i] < 0.0) {
                 w.act[i] = 0;
                 w.rho_p[i] = w.target[i] = 0.0;
-                dropped = true;
+                changed = true;
               } else if (w.act[i] == 0 && w.kind[i] != detail::admm::RowKind::kLoose) {
                 const int side = detail::admm::violated_side(w.cx[i], w.lo[i], w.hi[i]);
                 if (side != 0) {
                   w.act[i] = side;
                   w.target[i] = side < 0 ? w.lo[i] : w.hi[i];
                   w.rho_p[i] = 1.0 / delta;
-                  dropped = true;
+                  changed = true;
                 }
               }
             }
           },
           w_);
-      if (!dropped) break;
+      if (!changed) break;
     }
     for_each_step([&](int, auto cur, auto) { std::get<0>(cur).bt = std::get<0>(cur).b; }, w_);
     // Candidate point: z the projection of the rows, y with the sign of its active side.
