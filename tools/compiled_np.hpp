@@ -74,19 +74,6 @@ bool with_np(int k, F&& f) {
   return with_np(k, std::forward<F>(f), CompiledNp<N>{});
 }
 
-/// Whether the largest block of level Np of the reference layout (the first: the remainder goes to the foremost
-/// blocks) keeps fixed-size objects of (nx + nu)^2, nu^2 and ng x nu elements within Eigen's
-/// EIGEN_STACK_ALLOCATION_LIMIT: the condition for solvers whose stage workspace is all fixed-size (OcpAdmm).
-template <int N, int Np>
-constexpr bool first_block_fits_fixed() {
-  using Shape = typename PartialCondensedLayout<io::MpcFileLayout<N>, Np>::template shape<0>;
-  constexpr long limit = EIGEN_STACK_ALLOCATION_LIMIT / static_cast<long>(sizeof(double));
-  // nx of the middle stages: the first stage of a file problem has none (x_0 is eliminated), a later block
-  // of the same length has 13.
-  constexpr long nx = UniformLayoutTraits<io::MpcFileLayout<N>>::nx, nu = Shape::nu, ng = Shape::ng;
-  return (nx + nu) * (nx + nu) <= limit && nu * nu <= limit && ng * nu <= limit;
-}
-
 /// Whether this build compiles every level (`LEGQP_EVERY_NP`).
 inline constexpr bool kEveryNp = LEGQP_EVERY_NP != 0;
 

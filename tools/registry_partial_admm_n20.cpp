@@ -5,9 +5,5 @@
 #include "registry_options.hpp"
 
 namespace legqp::tools {
-// OcpAdmm's stage workspace is fixed-size: levels whose blocks are over Eigen's limit are left out.
-template <int Np>
-struct PartialFits<OcpAdmm, 20, Np> : std::bool_constant<first_block_fits_fixed<20, Np>()> {};
-
 LEGQP_TOOLS_INSTANTIATE_PARTIAL(OcpAdmm, 20, AdmmSettings);
 }  // namespace legqp::tools

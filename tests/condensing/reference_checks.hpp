@@ -3,8 +3,11 @@
 // HPIPM's optimum mapped into the condensed problem is a KKT point there with the same objective, its expansion
 // gives HPIPM's solution back, and condense -> solve -> expand reaches HPIPM's objective with a small KKT residual
 // in the original problem (RiccatiIpm, balance mode, for Np >= 1; DualActiveSet for the dense problem). OcpAdmm
-// at eps 1e-6 with polishing on the condensed problem reaches it within 1e-6 (levels whose blocks fit its
-// fixed-size workspace). Which levels each TU checks follows LEGQP_EVERY_NP (tools/compiled_np.hpp).
+// at eps 1e-6 with polishing on the condensed problem reaches it within 1e-6 with KKT <= 1e-6, and repeated
+// solves allocate nothing (blocks over the fixed-size limit included). At OSQP's default eps (1e-3, absolute and
+// relative) the objective is checked only on the large-block levels: the relative dual test scales with the
+// condensed gradient (|q| = 75 at N = 10, Np = 2, where ADMM stops at iteration 25, 0.7 off the objective).
+// Which levels each TU checks follows LEGQP_EVERY_NP (tools/compiled_np.hpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -47,13 +50,14 @@ inline legqp::IpmSettings balance() { return legqp::IpmSettings::for_mode(legqp:
 template <int N, class Cond>
 void check_partial_solve(const Reference<N>& ref, Cond& cond_, typename Cond::Target& cqp_);
 template <int N, class Cond>
-void check_partial_admm(const Reference<N>& ref, Cond& cond, const typename Cond::Target& cqp);
+void check_partial_admm(const Reference<N>& ref, Cond& cond, typename Cond::Target& cqp, double default_obj_tol);
 
 /// What check_partial runs after the restriction/expansion checks.
 enum class With { kNothing, kIpm, kIpmAndAdmm };
 
+/// admm_default_obj_tol > 0 also checks OcpAdmm's objective at its default settings to that relative tolerance.
 template <int N, int Np, With kWith = With::kIpm>
-void check_partial(const Reference<N>& ref) {
+void check_partial(const Reference<N>& ref, double admm_default_obj_tol = 0.0) {
   SCOPED_TRACE(testing::Message() << "N=" << N << " Np=" << Np);
   using Src = typename Reference<N>::L;
   using Cond = legqp::PartialCondensing<Src, Np>;
@@ -72,13 +76,15 @@ void check_partial(const Reference<N>& ref) {
   cond->expand(*ref.qp, *csol, *back);
   EXPECT_LT(legqp::kkt_residual(*ref.qp, *back).max(), 1e-8);
   if constexpr (kWith != With::kNothing) check_partial_solve(ref, *cond, *cqp);
-  if constexpr (kWith == With::kIpmAndAdmm && Np != N && legqp::tools::first_block_fits_fixed<N, Np>())
-    check_partial_admm(ref, *cond, *cqp);
+  if constexpr (kWith == With::kIpmAndAdmm && Np != N)
+    check_partial_admm(ref, *cond, *cqp, admm_default_obj_tol);
 }
 
-// OcpAdmm (OSQP-class) at eps 1e-6 with polishing on the condensed problem, judged on the expansion.
+// OcpAdmm (OSQP-class) at eps 1e-6 with polishing on the condensed problem, judged on the expansion; then at its
+// defaults (OSQP's eps 1e-3) when default_obj_tol > 0, the objective within that; then repeated solves (with
+// condense_vectors and expand) allocate nothing.
 template <int N, class Cond>
-void check_partial_admm(const Reference<N>& ref, Cond& cond, const typename Cond::Target& cqp) {
+void check_partial_admm(const Reference<N>& ref, Cond& cond, typename Cond::Target& cqp, double default_obj_tol) {
   SCOPED_TRACE("OcpAdmm eps 1e-6 + polish");
   legqp::AdmmSettings s;
   s.eps_abs = s.eps_rel = 1e-6;
@@ -87,12 +93,30 @@ void check_partial_admm(const Reference<N>& ref, Cond& cond, const typename Cond
   auto cs = std::make_unique<typename Cond::TargetSolution>();
   const legqp::SolveInfo info = solver->solve(cqp, *cs);
   EXPECT_EQ(info.status, legqp::Status::kSolved) << legqp::to_string(info.status);
+  EXPECT_TRUE(solver->polished());
   auto sol = std::make_unique<legqp::OcpSolution<typename Reference<N>::L>>();
   cond.expand(*ref.qp, *cs, *sol);
   EXPECT_NEAR(legqp::objective(*ref.qp, *sol), ref.obj, 1e-6 * std::abs(ref.obj));
   const auto res = legqp::kkt_residual(*ref.qp, *sol);
   EXPECT_LE(res.max(), 1e-6) << "stat " << res.stat << " eq " << res.eq << " ineq " << res.ineq << " comp " << res.comp
                              << " it " << info.iterations;
+
+  auto dflt = std::make_unique<legqp::OcpAdmm<typename Cond::Target>>();
+  const legqp::SolveInfo di = dflt->solve(cqp, *cs);
+  EXPECT_EQ(di.status, legqp::Status::kSolved) << legqp::to_string(di.status);
+  if (default_obj_tol > 0) {
+    cond.expand(*ref.qp, *cs, *sol);
+    EXPECT_NEAR(legqp::objective(*ref.qp, *sol), ref.obj, default_obj_tol * std::abs(ref.obj)) << "defaults";
+  }
+
+  legqp::test::AllocationWindow w;
+  for (int rep = 0; rep < 2; ++rep) {
+    cond.condense_vectors(*ref.qp, cqp);
+    (void)solver->solve(cqp, *cs);
+    (void)dflt->solve(cqp, *cs, legqp::WarmStart::kPrimalDual);
+    cond.expand(*ref.qp, *cs, *sol);
+  }
+  EXPECT_EQ(w.count(), 0u) << "OcpAdmm";
 }
 
 /// check_partial at every level of a list.

@@ -10,7 +10,7 @@ TEST(CondensingReference, N20UpperNpReachHpipmObjective) {
 #if LEGQP_EVERY_NP
   check_levels<20, With::kIpmAndAdmm>(ref, legqp::tools::NpList<19, 18, 17, 16, 15, 14, 13, 12, 11>{});
 #else
-  check_levels<20, With::kIpm>(ref, legqp::tools::NpList<19>{});
+  check_levels<20, With::kIpmAndAdmm>(ref, legqp::tools::NpList<19>{});
 #endif
 }
 
