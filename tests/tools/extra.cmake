@@ -110,6 +110,11 @@ if(TARGET legqp-solve)
   add_test(NAME tools.cli.N10.np3.admm COMMAND ${cli} --ocp ${ocp_dir}/qp_N10.json --solver admm --np 3 --polish --tol 1e-6)
   set_tests_properties(tools.cli.N10.np3.admm PROPERTIES LABELS tools
                        PASS_REGULAR_EXPRESSION "\"solver\":\"admm\",\"status\":\"solved\".*\"np\":3,")
+  # Large blocks (one block of 120 inputs at N = 10, of 240 inputs and 320 rows at N = 20): OcpAdmm's heap workspace.
+  add_test(NAME tools.cli.N10.np1.admm COMMAND ${cli} --ocp ${ocp_dir}/qp_N10.json --solver admm --np 1)
+  add_test(NAME tools.cli.N20.np1.admm COMMAND ${cli} --ocp ${ocp_dir}/qp_N20.json --solver admm --np 1 --polish --tol 1e-6)
+  set_tests_properties(tools.cli.N10.np1.admm tools.cli.N20.np1.admm PROPERTIES LABELS tools
+                       PASS_REGULAR_EXPRESSION "\"solver\":\"admm\",\"status\":\"solved\".*\"np\":1,")
   foreach(solver dense-ipm:balance admm)
     add_test(NAME tools.cli.${solver}.QUADMPC_N10 COMMAND ${cli} --dense ${LEGQP_SHARED_DIR}/data/dense/QUADMPC_N10.txt --solver ${solver})
     set_tests_properties(tools.cli.${solver}.QUADMPC_N10 PROPERTIES LABELS tools PASS_REGULAR_EXPRESSION "\"status\":\"solved\"")

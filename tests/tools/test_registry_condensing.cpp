@@ -106,10 +106,12 @@ TEST(ToolsCondensing, AdmmTakesOcpFilesAtEveryStructureAndDenseFiles) {
   for (const auto& x : tools::solver_registry()) count += x.name == "admm";
   EXPECT_EQ(count, 1);
   const auto p = load(10);
-  for (int np : {-1, 3, 0}) {
+  // Np = 1 is one block of 120 inputs, over the fixed-size limit (OcpAdmm's heap workspace): its timed solve
+  // allocates nothing either.
+  for (int np : {-1, 3, 1, 0}) {
     tools::RunOptions o;
     o.np = np;
-    const tools::RunResult r = run_once("admm", p, o);
+    const tools::RunResult r = run_once("admm", p, o, np == 1);
     EXPECT_EQ(r.status, Status::kSolved) << np;
     EXPECT_EQ(r.np, np < 0 ? 10 : np);
   }
@@ -133,10 +135,6 @@ TEST(ToolsCondensing, RefusesStructuresASolverCannotTake) {
   o.np = -1;
   EXPECT_EQ(tools::find_solver("dense-ipm:balance")->prepare(p, o, err), nullptr);
   EXPECT_NE(err.find("--np 0"), std::string::npos) << err;
-  // OcpAdmm's fixed-size stage workspace cannot hold the 120-input block of N = 10, Np = 1.
-  o.np = 1;
-  EXPECT_EQ(tools::find_solver("admm")->prepare(p, o, err), nullptr);
-  EXPECT_NE(err.find("fixed-size"), std::string::npos) << err;
   if constexpr (!tools::kEveryNp) {
     o.np = 5;
     EXPECT_EQ(tools::find_solver("ipm:balance")->prepare(p, o, err), nullptr);
