@@ -215,26 +215,15 @@ class FullPrepared final : public CondensedRun<N> {
 
 }  // namespace detail
 
-/// \brief Whether `Solver` can be instantiated on the level Np of horizon N. True by default; a solver whose
-/// workspace is fixed-size specialises it (in its registry_partial_*.cpp) to leave out the levels whose blocks
-/// are over Eigen's fixed-size limit, which the CLI then refuses with a message.
-template <template <class> class Solver, int N, int Np>
-struct PartialFits : std::true_type {};
-
+/// A registry run of `Solver` on level `np` of the horizon-N file problem, or null (and `err`) when the level
+/// is not compiled in (tools/compiled_np.hpp).
 template <template <class> class Solver, int N, class Settings>
 std::unique_ptr<PreparedSolve> make_partial_condensed(std::shared_ptr<const FileOcpQp<N>> qp, int np,
                                                       const Settings& s, const RunOptions& o, std::string& err) {
   std::unique_ptr<PreparedSolve> out;
   const bool compiled = with_np<N>(np, [&](auto k) {
     constexpr int K = decltype(k)::value;
-    if constexpr (PartialFits<Solver, N, K>::value) {
-      out = std::make_unique<detail::PartialPrepared<Solver, N, K>>(std::move(qp), s, o);
-    } else {
-      using Shape = typename PartialCondensedLayout<io::MpcFileLayout<N>, K>::template shape<0>;
-      err = "--np " + std::to_string(K) + " at N = " + std::to_string(N) + " gives blocks of " +
-            std::to_string(Shape::nu) + " inputs, over this solver's fixed-size workspace (use a smaller block: a "
-            "larger --np)";
-    }
+    out = std::make_unique<detail::PartialPrepared<Solver, N, K>>(std::move(qp), s, o);
   });
   if (!compiled) err = detail::np_not_compiled(np, N);
   return out;
