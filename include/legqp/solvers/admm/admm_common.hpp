@@ -50,11 +50,14 @@ inline double scaled_upper(double u, double e) noexcept { return finite_upper(u)
 struct Residuals {
   double prim = 0, prim_norm = 0, dual = 0, dual_norm = 0;      // on the problem as given
   double sprim = 0, sprim_norm = 0, sdual = 0, sdual_norm = 0;  // on the scaled problem
+  double gap = 0, gap_norm = 0;  // |duality gap| and max(|w'Pw|, |q'w|, |SC(y)|), unscaled (0: not computed)
   [[nodiscard]] bool finite() const noexcept {
-    return std::isfinite(prim) && std::isfinite(dual) && std::isfinite(prim_norm) && std::isfinite(dual_norm);
+    return std::isfinite(prim) && std::isfinite(dual) && std::isfinite(prim_norm) && std::isfinite(dual_norm) &&
+           std::isfinite(gap) && std::isfinite(gap_norm);
   }
   [[nodiscard]] bool converged(const AdmmSettings& s) const noexcept {
-    return prim <= s.eps_abs + s.eps_rel * prim_norm && dual <= s.eps_abs + s.eps_rel * dual_norm;
+    return prim <= s.eps_abs + s.eps_rel * prim_norm && dual <= s.eps_abs + s.eps_rel * dual_norm &&
+           (!s.check_dualgap || gap <= s.eps_abs + s.eps_rel * gap_norm);
   }
 };
 

@@ -807,7 +807,52 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
     r.sdual = sres;
     r.dual_norm = std::max(px, std::max(aty, qn));
     r.sdual_norm = std::max(spx, std::max(saty, sqn));
+    duality_gap(r);
     return r;
+  }
+
+  // OSQP 1.x's duality gap w'Pw + q'w + SC(y) of the full problem (rows and dynamics), unscaled: every term is a
+  // primal-dual product, so it is the scaled one over c. Written as r'w + y'(z - G w) + y_dyn'(b - E w), which
+  // equals it for y in the normal cone at z (true after every projection) and keeps x_0's data terms out.
+  // Needs the gradient in (gu, gx) and pi from residuals().
+  void duality_gap(detail::admm::Residuals& r) noexcept {
+    double gap = 0.0, wpw = 0.0, qw = 0.0;
+    for_each_stage(
+        [&](int k, auto& w) {
+          using W = Plain<decltype(w)>;
+          Vec<W::nu> ru = w.gu;
+          detail::mul_add(ru, w.B.transpose(), w.pi);
+          gap += ru.dot(w.u);
+          gap += w.y.dot(w.z - w.cx);
+          Vec<W::nu> pu = Vec<W::nu>::Zero();
+          detail::mul_add(pu, w.R, w.u);
+          wpw += w.u.dot(pu);
+          qw += w.r.dot(w.u);
+          if (k > 0) {
+            Vec<W::nx> pxk = Vec<W::nx>::Zero();
+            detail::mul_add(pxk, w.Q, w.x);
+            detail::mul_add(pu.setZero(), w.S, w.x);
+            wpw += w.x.dot(pxk) + 2.0 * w.u.dot(pu);
+            qw += w.q.dot(w.x);
+          } else if constexpr (W::nx > 0) {  // x_0 is data: S_0 x_0 is a linear term
+            detail::mul_add(pu.setZero(), w.S, w.x);
+            qw += w.u.dot(pu);
+          }
+        },
+        w_);
+    for_each_step(
+        [&](int, auto cur, auto nxt) {
+          auto& w = std::get<0>(cur);
+          const auto& wn = std::get<0>(nxt);
+          auto defect = (w.b - wn.x).eval();  // A x + B u + b - x_next
+          detail::mul_add(defect, w.A, w.x);
+          detail::mul_add(defect, w.B, w.u);
+          gap -= w.pi.dot(defect);
+        },
+        w_);
+    r.gap = std::abs(gap) / c_;
+    // max(|w'Pw|, |q'w|, |SC|) with SC = gap - w'Pw - q'w.
+    r.gap_norm = std::max({std::abs(wpw), std::abs(qw), std::abs(gap - wpw - qw)}) / c_;
   }
 
   // OSQP's certificate from the last dual increment dy, extended by the dynamics multipliers that cancel the
