@@ -264,6 +264,9 @@ TEST(OcpAdmmCache, FactorisationReusedWhenOnlyVectorsChange) {
   using L = legqp::io::MpcFileLayout<10>;
   AdmmSettings s;
   s.adaptive_rho = false;  // rho fixed: any refactorisation would come from the data
+  // At the fixed rho 0.1 the duality-gap test needs more than max_iter (the residual tests alone stop at 1000 with
+  // the objective 7 % off); this test is about the cache, so it stops on the residuals.
+  s.check_dualgap = false;
   auto solver = std::make_unique<OcpAdmm<FileQp<10>>>(s);
   auto sol = std::make_unique<legqp::OcpSolution<L>>();
   auto info = solver->solve(*qp, *sol);

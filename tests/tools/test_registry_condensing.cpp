@@ -50,15 +50,9 @@ tools::RunResult run_once(const std::string& solver, const tools::ProblemInstanc
   return r;
 }
 
-// OcpAdmm at OSQP's defaults (eps 1e-3): issue 5 asks for HPIPM's objective within 1e-3. Open gap: on some
-// condensed levels OSQP's relative dual test (eps_rel times the condensed gradient's norm, which condensing
-// makes large) stops the iteration early: N = 10 at Np = 2 (73 % off) and 3 (2.8e-3), N = 20 at Np = 2 (3.4e-3).
-// Those levels are held to the bound they reach until the termination is fixed; every other level to 1e-3.
-double admm_default_objective_bound(int n, int k) {
-  if (n == 10 && k == 2) return 1.0;
-  if ((n == 10 && k == 3) || (n == 20 && k == 2)) return 5e-3;
-  return 1e-3;
-}
+// OcpAdmm at OSQP's defaults (eps 1e-3, duality-gap test on as in OSQP 1.x): issue 5 asks for HPIPM's objective
+// within 1e-3 at every level. Without the gap test the residual tests alone stopped N = 10, Np = 2 at 73 % off.
+constexpr double kAdmmDefaultObjectiveTol = 1e-3;
 
 // HPIPM's objective for the file (its tight balance-mode solution).
 double hpipm_objective(int n) {
@@ -86,7 +80,7 @@ void check_level(const tools::ProblemInstance& p, double f_ref, int k) {
 
   const tools::RunResult d = run_once("admm", p, o, true);
   EXPECT_EQ(d.status, Status::kSolved);
-  EXPECT_NEAR(d.objective, f_ref, admm_default_objective_bound(N, k) * std::abs(f_ref)) << "admm defaults";
+  EXPECT_NEAR(d.objective, f_ref, kAdmmDefaultObjectiveTol * std::abs(f_ref)) << "admm defaults";
 
   o.tol = 1e-6;
   o.polish = true;
