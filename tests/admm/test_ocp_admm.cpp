@@ -68,18 +68,18 @@ using SmallLayout = legqp::UniformOcpLayout<6, 3, 3, 2, 2, 1, 3>;
 using SmallQp = legqp::OcpQp<SmallLayout>;
 using SmallSol = legqp::OcpSolution<SmallLayout>;
 
-SmallQp random_small_qp(unsigned seed) {
-  std::mt19937 gen(seed);
+// Random stages: A near the identity, B, b and D of the given sizes, Q = M'M + I, R = I/2, boxes and rows that
+// leave the problem feasible.
+template <class Stages>
+void fill_random_stages(Stages& stages, std::mt19937& gen, double b_scale, double offset_scale, double d_scale) {
   std::uniform_real_distribution<double> U(-1.0, 1.0);
-  SmallQp qp;
-  for (int i = 0; i < 3; ++i) qp.x0[i] = 0.5 * U(gen);
   legqp::for_each_stage(
       [&](int, auto& st) {
         using St = std::remove_reference_t<decltype(st)>;
         for (int i = 0; i < St::nx_next; ++i) {
           for (int j = 0; j < St::nx; ++j) st.A(i, j) = (i == j ? 1.0 : 0.0) + 0.1 * U(gen);
-          for (int j = 0; j < St::nu; ++j) st.B(i, j) = 0.5 * U(gen);
-          st.b[i] = 0.05 * U(gen);
+          for (int j = 0; j < St::nu; ++j) st.B(i, j) = b_scale * U(gen);
+          st.b[i] = offset_scale * U(gen);
         }
         legqp::Mat<St::nx, St::nx> M;
         for (int i = 0; i < St::nx; ++i)
@@ -95,12 +95,20 @@ SmallQp random_small_qp(unsigned seed) {
         st.ubx.setConstant(1.0);
         for (int i = 0; i < St::ng; ++i) {
           for (int j = 0; j < St::nx; ++j) st.C(i, j) = 0.1 * U(gen);
-          for (int j = 0; j < St::nu; ++j) st.D(i, j) = U(gen);
+          for (int j = 0; j < St::nu; ++j) st.D(i, j) = d_scale * U(gen);
           st.lg[i] = -0.2;
           st.ug[i] = 0.25;
         }
       },
-      qp.stages);
+      stages);
+}
+
+SmallQp random_small_qp(unsigned seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  SmallQp qp;
+  for (int i = 0; i < 3; ++i) qp.x0[i] = 0.5 * U(gen);
+  fill_random_stages(qp.stages, gen, 0.5, 0.05, 1.0);
   return qp;
 }
 
@@ -188,36 +196,8 @@ static_assert(!legqp::kFitsFixed<80, 80> && !legqp::kFitsFixed<90, 80>);
 
 std::unique_ptr<LargeQp> random_large_qp(unsigned seed) {
   std::mt19937 gen(seed);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
   auto qp = std::make_unique<LargeQp>();
-  legqp::for_each_stage(
-      [&](int, auto& st) {
-        using St = std::remove_reference_t<decltype(st)>;
-        for (int i = 0; i < St::nx_next; ++i) {
-          for (int j = 0; j < St::nx; ++j) st.A(i, j) = (i == j ? 1.0 : 0.0) + 0.1 * U(gen);
-          for (int j = 0; j < St::nu; ++j) st.B(i, j) = 0.2 * U(gen);
-          st.b[i] = 0.3 * U(gen);
-        }
-        legqp::Mat<St::nx, St::nx> M;
-        for (int i = 0; i < St::nx; ++i)
-          for (int j = 0; j < St::nx; ++j) M(i, j) = U(gen);
-        st.Q = M.transpose() * M + legqp::Mat<St::nx, St::nx>::Identity();
-        st.R.setIdentity();
-        st.R *= 0.5;
-        for (int i = 0; i < St::nx; ++i) st.q[i] = 2.0 * U(gen);
-        for (int i = 0; i < St::nu; ++i) st.r[i] = 2.0 * U(gen);
-        st.lbu.setConstant(-0.3);
-        st.ubu.setConstant(0.3);
-        st.lbx.setConstant(-1.5);
-        st.ubx.setConstant(1.0);
-        for (int i = 0; i < St::ng; ++i) {
-          for (int j = 0; j < St::nx; ++j) st.C(i, j) = 0.1 * U(gen);
-          for (int j = 0; j < St::nu; ++j) st.D(i, j) = 0.3 * U(gen);
-          st.lg[i] = -0.2;
-          st.ug[i] = 0.25;
-        }
-      },
-      qp->stages);
+  fill_random_stages(qp->stages, gen, 0.2, 0.3, 0.3);
   return qp;
 }
 
