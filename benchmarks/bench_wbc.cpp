@@ -139,21 +139,11 @@ void print_table() {
 
 int main(int argc, char** argv) {
   register_solver<legqp::GoldfarbIdnani>("GoldfarbIdnani");
-#ifdef LEGQP_TEST_HAVE_DAS
   register_solver<legqp::DualActiveSet>("DualActiveSet");
-#endif
-#ifdef LEGQP_TEST_HAVE_OAS
   register_solver<legqp::OnlineActiveSet>("OnlineActiveSet");
-#endif
-#ifdef LEGQP_TEST_HAVE_ALM
   register_solver<legqp::ProxAlm>("ProxAlm");
-#endif
-#ifdef LEGQP_TEST_HAVE_IPM
   register_solver<legqp::DenseIpm>("DenseIpm");
-#endif
-#ifdef LEGQP_TEST_HAVE_ADMM
   register_solver<legqp::DenseAdmm>("DenseAdmm");
-#endif
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

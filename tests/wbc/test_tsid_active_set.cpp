@@ -9,12 +9,8 @@ namespace legqp::test::wbc {
 namespace {
 
 LEGQP_WBC_TESTS(GoldfarbIdnani, legqp::GoldfarbIdnani)
-#ifdef LEGQP_TEST_HAVE_DAS
 LEGQP_WBC_TESTS(DualActiveSet, legqp::DualActiveSet)
-#endif
-#ifdef LEGQP_TEST_HAVE_OAS
 LEGQP_WBC_TESTS(OnlineActiveSet, legqp::OnlineActiveSet)
-#endif
 
 }  // namespace
 

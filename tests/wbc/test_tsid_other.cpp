@@ -9,15 +9,9 @@
 namespace legqp::test::wbc {
 namespace {
 
-#ifdef LEGQP_TEST_HAVE_ALM
 LEGQP_WBC_TESTS(ProxAlm, legqp::ProxAlm)
-#endif
-#ifdef LEGQP_TEST_HAVE_IPM
 LEGQP_WBC_TESTS(DenseIpm, legqp::DenseIpm)
-#endif
-#ifdef LEGQP_TEST_HAVE_ADMM
 LEGQP_WBC_TESTS(DenseAdmm, legqp::DenseAdmm)
-#endif
 
 }  // namespace
 }  // namespace legqp::test::wbc

@@ -1,5 +1,5 @@
 #pragma once
-// Scenes for the WBC tests (a standing and a trotting Go2) and the list of dense solvers that exist.
+// Scenes for the WBC tests (a standing and a trotting Go2) and the dense solvers they run.
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <cmath>
@@ -7,31 +7,14 @@
 #include "legqp/robot/robot.hpp"
 #include "legqp/wbc/wbc.hpp"
 
-// Goldfarb-Idnani (eiquadprog-class, the paper's WBC solver) is the reference every other solver is compared with.
-#include "legqp/solvers/dense/goldfarb_idnani.hpp"
-// LEGQP_WBC_TEST_GI_ONLY: a quick build with one solver while working on the WBC itself.
-#ifndef LEGQP_WBC_TEST_GI_ONLY
-#if __has_include("legqp/solvers/dense/dual_active_set.hpp")
-#include "legqp/solvers/dense/dual_active_set.hpp"
-#define LEGQP_TEST_HAVE_DAS 1
-#endif
-#if __has_include("legqp/solvers/dense/prox_alm.hpp")
-#include "legqp/solvers/dense/prox_alm.hpp"
-#define LEGQP_TEST_HAVE_ALM 1
-#endif
-#if __has_include("legqp/solvers/dense/online_active_set.hpp")
-#include "legqp/solvers/dense/online_active_set.hpp"
-#define LEGQP_TEST_HAVE_OAS 1
-#endif
-#if __has_include("legqp/solvers/dense/dense_ipm.hpp")
-#include "legqp/solvers/dense/dense_ipm.hpp"
-#define LEGQP_TEST_HAVE_IPM 1
-#endif
-#if __has_include("legqp/solvers/dense/dense_admm.hpp")
+// Every dense solver: Goldfarb-Idnani (eiquadprog-class, the paper's WBC solver) is the reference the others are
+// compared with.
 #include "legqp/solvers/dense/dense_admm.hpp"
-#define LEGQP_TEST_HAVE_ADMM 1
-#endif
-#endif
+#include "legqp/solvers/dense/dense_ipm.hpp"
+#include "legqp/solvers/dense/dual_active_set.hpp"
+#include "legqp/solvers/dense/goldfarb_idnani.hpp"
+#include "legqp/solvers/dense/online_active_set.hpp"
+#include "legqp/solvers/dense/prox_alm.hpp"
 
 namespace legqp::test {
 
