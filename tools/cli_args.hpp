@@ -4,6 +4,7 @@
 /// and flags, one message format (`PROG: ...` on stderr) and exit code 2 for a bad command line.
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -18,6 +19,23 @@ inline bool parse_int(std::string_view s, int& out) {
   const auto* end = s.data() + s.size();
   const auto [p, ec] = std::from_chars(s.data(), end, out);
   return ec == std::errc() && p == end;
+}
+
+/// Reads exactly `n` comma-separated finite numbers >= `lo` that are the whole of `s`.
+inline bool parse_numbers(std::string_view s, std::size_t n, double lo, std::vector<double>& out) {
+  out.clear();
+  while (true) {
+    const std::size_t comma = s.find(',');
+    const std::string_view item = s.substr(0, comma);
+    double x = 0.0;
+    const auto [p, ec] = std::from_chars(item.data(), item.data() + item.size(), x);
+    if (item.empty() || ec != std::errc() || p != item.data() + item.size() || !std::isfinite(x) || x < lo)
+      return false;
+    out.push_back(x);
+    if (comma == std::string_view::npos) break;
+    s.remove_prefix(comma + 1);
+  }
+  return out.size() == n;
 }
 
 /// \brief Walks the arguments of a tool: `while (args.next()) { if (args.is("--x")) v = args.value(); ... }`.

@@ -26,8 +26,13 @@ if(TARGET legqp-walk)
   add_test(NAME sim.walk.trot_short COMMAND ${walk} --scenario ${short}/trot_short.json --quiet)
   add_test(NAME sim.walk.stand_short COMMAND ${walk} --scenario ${short}/stand_short.json --horizon 20 --wbc full
            --latency fixed:2 --quiet)
-  set_tests_properties(sim.walk.trot_short sim.walk.stand_short PROPERTIES LABELS sim
+  # The authors' stand preset by name: the JSON line reports the weights the run used.
+  add_test(NAME sim.walk.stand_paper_weights COMMAND ${walk} --scenario ${short}/stand_short.json
+           --stand-weights paper --latency none --quiet)
+  set_tests_properties(sim.walk.trot_short sim.walk.stand_short sim.walk.stand_paper_weights PROPERTIES LABELS sim
                        PASS_REGULAR_EXPRESSION "\"fell\":false,.*\"failures\":0,")
+  set_tests_properties(sim.walk.stand_paper_weights PROPERTIES
+                       PASS_REGULAR_EXPRESSION "\"stand_weights\":\\[30.0,30.0,30.0,30.0,30.0,30.0,1.0,1.0,1.0,.*\"fell\":false")
   # --log writes one row per MPC cycle; two runs at latency none write the same file.
   add_test(NAME sim.walk.log_repeatable
            COMMAND ${CMAKE_COMMAND} -DWALK=${walk} -DSCENARIO=${short}/trot_short.json
@@ -60,6 +65,9 @@ if(TARGET legqp-walk)
       "bad_wbc|--scenario|${sc}/trot.json|--wbc|half"
       "unknown_mpc|--scenario|${sc}/trot.json|--mpc|simplex"
       "unknown_wbc_solver|--scenario|${sc}/trot.json|--wbc-solver|simplex"
+      "short_stand_weights|--scenario|${sc}/stand.json|--stand-weights|30,30,30"
+      "negative_move_weights|--scenario|${sc}/trot.json|--move-weights|20,200,50,0,0,100,0.2,0.2,0.8,20,20,-1"
+      "bad_stand_weights|--scenario|${sc}/stand.json|--stand-weights|30,30,30,30,30,30,1,1,1,1,1,x"
       "bad_scenario|--scenario|${CMAKE_CURRENT_SOURCE_DIR}/sim/data/unknown_gait.json")
   foreach(case ${bad_cases})
     string(FIND "${case}" "|" bar)

@@ -35,7 +35,7 @@ using Controller = LocomotionController<MpcHandle<N>, WbcHandle>;
 
 template <int N>
 std::unique_ptr<Controller<N>> make_controller(const std::string& mpc, int np, const std::string& form,
-                                               const Gait& gait) {
+                                               const Gait& gait, const MpcWeights* stand_weights = nullptr) {
   const MpcEntry<N>* me = find_mpc<N>(mpc, np);
   const WbcEntry* we = find_wbc(form, "goldfarb-idnani");
   EXPECT_NE(me, nullptr) << mpc << " np " << np;
@@ -45,6 +45,7 @@ std::unique_ptr<Controller<N>> make_controller(const std::string& mpc, int np, c
   LocomotionSettings ls;
   ls.mpc_warm = me->warm;
   ls.wbc_warm = we->warm;
+  if (stand_weights) ls.stand_weights = *stand_weights;
   auto c = std::make_unique<Controller<N>>(std::make_tuple(me->make(params)), std::make_tuple(we->make()), gait, ls);
   c->set_model(params);
   return c;
@@ -52,10 +53,11 @@ std::unique_ptr<Controller<N>> make_controller(const std::string& mpc, int np, c
 
 template <int N>
 sim::RunOutcome run(const Scenario& sc, const std::string& mpc, int np, const std::string& form,
-                    sim::LatencyModel latency = {sim::LatencyModel::Kind::kNone, 0.0}) {
+                    sim::LatencyModel latency = {sim::LatencyModel::Kind::kNone, 0.0},
+                    const MpcWeights* stand_weights = nullptr) {
   sim::Go2Plant plant(model_path());
   EXPECT_TRUE(plant.ok()) << plant.error();
-  auto ctl = make_controller<N>(mpc, np, form, *find_gait(sc.gait));
+  auto ctl = make_controller<N>(mpc, np, form, *find_gait(sc.gait), stand_weights);
   sim::ClosedLoopOptions opt;
   opt.latency = latency;
   return sim::run_scenario(plant, *ctl, sc, opt);
@@ -93,6 +95,23 @@ TEST(ClosedLoop, StandsAndPitchesWithTheFullTsidAtHorizon20) {
   EXPECT_NEAR(r.mpc.back().x0[srbd_index::kPitch], 0.26, 0.03);
   EXPECT_LT(r.tracking.pitch_deg, 6.0);
   EXPECT_LT(r.tracking.z, 0.03);
+}
+
+TEST(ClosedLoop, TheDefaultStandWeightsFollowAnAttitudeStepFasterThanTheAuthors) {
+  // legqp's stand preset differs from the authors' only in the roll- and pitch-rate weights (0.3 against 1), so
+  // the plan closes an attitude error faster; the controller must pass the preset on to the MPC.
+  EXPECT_EQ(LocomotionSettings{}.stand_weights.w, MpcWeights::stand_responsive().w);
+  const Scenario sc = make_scenario("stand", {cmd(0.3), cmd(1.2, 0.0, 0.0, 0.0, 0.30, 0.0, 0.35)});
+  const MpcWeights paper = MpcWeights::stand();
+  const sim::RunOutcome ours = run<10>(sc, "ipm:speed_abs", 10, "reduced");
+  const sim::RunOutcome theirs = run<10>(sc, "ipm:speed_abs", 10, "reduced", {sim::LatencyModel::Kind::kNone, 0.0},
+                                         &paper);
+  EXPECT_FALSE(ours.fell);
+  EXPECT_FALSE(theirs.fell);
+  EXPECT_EQ(ours.mpc_failures + theirs.mpc_failures, 0);
+  // RMS of a 20 degree step's transient: about 0.8 of the authors' (plan time constant 0.10 s against 0.18 s).
+  EXPECT_LT(ours.tracking.pitch_deg, 0.95 * theirs.tracking.pitch_deg);
+  EXPECT_NEAR(ours.mpc.back().x0[srbd_index::kPitch], 0.35, 0.03);
 }
 
 TEST(ClosedLoop, DenseFullCondensingTrotsInPlace) {

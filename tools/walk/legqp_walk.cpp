@@ -38,6 +38,10 @@ Runs the scenario in closed loop (MuJoCo Go2 at 1 kHz, WBC at 500 Hz, MPC at 100
   --latency L         none | measured (default) | scale:K | fixed:MS : when an MPC result reaches the WBC
   --log FILE.csv      one row per MPC cycle
   --record FILE.jsonl every MPC QP of the run, one per line (OCP JSON, x0 kept as data), for legqp-replay
+  --stand-weights W   MPC weights of the stand mode: 'paper' (the authors' 30 x 6, 1 x 6) or 12 comma-separated
+                      numbers (roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy, vz); default legqp's
+                      30 x 6, 0.3, 0.3, 1 x 4 (docs/walking.md, deviations)
+  --move-weights W    the same for the move mode: 'paper' (the default) or 12 numbers
   --model FILE        MuJoCo model (default ../shared/models/go2/go2.xml of the source tree)
   --quiet             no progress line
   --list              the compiled MPC and WBC configurations
@@ -53,6 +57,7 @@ struct Args {
   std::string scenario, mpc = "ipm:speed_abs", wbc = "reduced", wbc_solver = "goldfarb-idnani", log, model, record;
   int horizon = 10, np = -1;
   sim::LatencyModel latency{};
+  MpcWeights stand_weights = MpcWeights::stand_responsive(), move_weights = MpcWeights::move();
   bool quiet = false, list = false;
 };
 
@@ -82,6 +87,19 @@ Args parse_args(int argc, char** argv) {
       a.log = args.value();
     } else if (args.is("--record")) {
       a.record = args.value();
+    } else if (args.is("--stand-weights") || args.is("--move-weights")) {
+      const bool stand = args.is("--stand-weights");
+      const std::string key = args.key();
+      const std::string& v = args.value();
+      MpcWeights& w = stand ? a.stand_weights : a.move_weights;
+      std::vector<double> x;
+      if (v == "paper") {
+        w = stand ? MpcWeights::stand() : MpcWeights::move();
+      } else if (legqp::tools::parse_numbers(v, 12, 0.0, x)) {
+        std::copy(x.begin(), x.end(), w.w.begin());
+      } else {
+        fail(key + " needs 'paper' or 12 comma-separated finite numbers >= 0, got '" + v + "'");
+      }
     } else if (args.is("--model")) {
       a.model = args.value();
     } else if (args.is("--quiet")) {
@@ -168,6 +186,8 @@ int run(const Args& a, const Scenario& sc) {
   LocomotionSettings ls;
   ls.wbc_warm = we->warm;
   ls.mpc_warm = me->warm;
+  ls.stand_weights = a.stand_weights;
+  ls.move_weights = a.move_weights;
   LocomotionController<MpcHandle<N>, WbcHandle> ctl(std::make_tuple(me->make(params)), std::make_tuple(we->make()), *gait, ls);
   ctl.set_model(params);
 
@@ -241,6 +261,8 @@ int run(const Args& a, const Scenario& sc) {
   j["wbc"] = a.wbc;
   j["wbc_solver"] = a.wbc_solver;
   j["latency"] = a.latency.name();
+  j["stand_weights"] = a.stand_weights.w;
+  j["move_weights"] = a.move_weights.w;
   j["fell"] = r.fell;
   j["fall_time"] = r.fell ? nlohmann::json(r.fall_time) : nlohmann::json(nullptr);
   j["fall_reason"] = std::string(to_string(r.fall_reason));

@@ -51,7 +51,7 @@ concept LocomotionMpc = requires(M m, const MpcInput<M::horizon>& in, WarmStart 
   { m.first_forces() } -> std::convertible_to<const Vec<kSrbdNu>&>;
   { m.predicted_state(1) } -> std::convertible_to<const Vec<kSrbdNx>&>;
   { m.predicted_forces(0) } -> std::convertible_to<const Vec<kSrbdNu>&>;
-  m.builder().set_mode(mode);
+  m.builder().set_weights(MpcWeights::for_mode(mode));
 };
 
 /// \brief A whole-body controller the controller can run: `ReducedTsid<Solver>`, `FullTsid<Solver>` or alike.
@@ -78,6 +78,11 @@ struct LocomotionSettings {
   /// acceleration under the plan's forces u_0, so that the body and force tasks agree on the planned motion and
   /// the PD terms only correct the deviation from it.
   bool body_feedforward = true;
+  /// MPC weights of the two modes; the controller switches between them whenever the reference planner changes
+  /// the mode. legqp, not dfki-quad: the stand preset tracks commanded roll and pitch with a 0.1 s plan time
+  /// constant instead of 0.18 s (`MpcWeights::stand_responsive`); `MpcWeights::stand()` is the authors'.
+  MpcWeights stand_weights = MpcWeights::stand_responsive();
+  MpcWeights move_weights = MpcWeights::move();
 };
 
 /// \brief What one MPC cycle did.
@@ -183,7 +188,7 @@ class LocomotionController {
     const double ground = ground_height();
     planner_.plan(x0, cmd_, ground, schedule_.gait().is_stand(), ref_, feet_heading());
     if (ref_.mode != mode_ || !mode_set_) {
-      mpc_.builder().set_mode(ref_.mode);
+      mpc_.builder().set_weights(ref_.mode == MpcMode::kStand ? settings_.stand_weights : settings_.move_weights);
       mode_ = ref_.mode;
       mode_set_ = true;
     }

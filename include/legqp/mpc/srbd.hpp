@@ -81,6 +81,13 @@ struct MpcWeights {
   static constexpr MpcWeights stand() noexcept {
     return MpcWeights{{30, 30, 30, 30, 30, 30, 1, 1, 1, 1, 1, 1}, 0.0, 1e-5};
   }
+  /// legqp's stand weights (the locomotion controller's default): the authors' stand preset with the roll- and
+  /// pitch-rate weights 30 (0.1 s)^2 = 0.3 instead of 1. The rate weights pull towards a zero rate while the
+  /// angle weights pull towards the commanded angle, so their ratio sets the plan's time constant for an
+  /// attitude change: sqrt(1/30) = 0.18 s with the authors' values, 0.1 s here.
+  static constexpr MpcWeights stand_responsive() noexcept {
+    return MpcWeights{{30, 30, 30, 30, 30, 30, 0.3, 0.3, 1, 1, 1, 1}, 0.0, 1e-5};
+  }
   /// Authors' Go2 move weights (mode MOVE).
   static constexpr MpcWeights move() noexcept {
     return MpcWeights{{20, 200, 50, 1e-4, 1e-4, 100, 0.2, 0.2, 0.8, 20, 20, 0.3}, 0.0, 1e-5};
