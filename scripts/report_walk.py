@@ -272,8 +272,48 @@ def findings(recs, peaks, wbc):
     return out
 
 
+def isolated_section(results):
+    """The isolated-QP results of scripts/bench (legqp_bench_ocp, legqp_bench_wbc), as tables."""
+    L = ["", "## Isolated QPs (scripts/bench)", "",
+         f"From `{results}`: each solver entry on the shared reference MPC problems, cold and warm (the warm rows "
+         "re-solve the same QP from its cold solution, which flatters warm starts against the loop's replay above), "
+         "and the WBC QP per cycle on recorded states. Medians over the timed solves.", ""]
+    ref = os.path.join(results, "reference.csv")
+    if os.path.exists(ref):
+        with open(ref) as f:
+            rows = list(csv.DictReader(f))
+        L += ["| solver | mode | problem | N | Np | start | median us | p90 us | iterations | status | max KKT |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+        for r in rows:
+            kkt = max(float(r[k]) for k in ("kkt_stat", "kkt_eq", "kkt_ineq", "kkt_comp"))
+            L.append(f"| {r['solver']} | {r['mode']} | {r['problem']} | {r['N']} | {r['Np']} | {r['start']} | "
+                     f"{float(r['median_us']):.1f} | {float(r['p90_us']):.1f} | {r['iterations']} | {r['status']} | "
+                     f"{kkt:.1e} |")
+        L += [""]
+    wbc = os.path.join(results, "wbc_gbench.json")
+    if os.path.exists(wbc):
+        with open(wbc) as f:
+            bench = json.load(f).get("benchmarks", [])
+        L += ["| WBC solver | form | state | start | build us | solve us | total us | max KKT |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+        for b in bench:
+            parts = b["name"].split("/")
+            if len(parts) < 5 or b.get("run_type") != "iteration":
+                continue
+            L.append(f"| {parts[1]} | {parts[2]} | {parts[3]} | {parts[4]} | {b.get('build_us', float('nan')):.1f} | "
+                     f"{b.get('solve_us', float('nan')):.1f} | {b['real_time']:.1f} | {b.get('kkt', float('nan')):.1e} |")
+        L += [""]
+    return L
+
+
 def main():
-    folder, out = sys.argv[1], sys.argv[2]
+    args = sys.argv[1:]
+    isolated = None
+    if "--isolated" in args:
+        i = args.index("--isolated")
+        isolated = args[i + 1]
+        del args[i:i + 2]
+    folder, out = args[0], args[1]
     os.makedirs(out, exist_ok=True)
     recs = [r for r in load(folder) if "error" not in r]
     errs = [r for r in load(folder) if "error" in r]
@@ -321,6 +361,8 @@ def main():
                  + " |")
     L += replay_table(folder)
     L += ["", "## The paper's findings, on these data", ""] + findings(recs, peaks, wbc)
+    if isolated:
+        L += isolated_section(isolated)
     with open(os.path.join(out, "index.md"), "w") as f:
         f.write("\n".join(L) + "\n")
     print(os.path.join(out, "index.md"))

@@ -170,9 +170,11 @@ int run(const Args& a, const Scenario& sc) {
     std::string have;
     for (const auto& e : mpc_entries<N>())
       if (e.solver == a.mpc) have += (have.empty() ? "" : ", ") + std::to_string(e.np);
-    if (have.empty()) fail("no MPC solver '" + a.mpc + "' is compiled in (--list shows them)");
+    if (have.empty())
+      fail("no MPC solver '" + a.mpc + "' is compiled in (--list shows them" +
+           (kAllSolvers ? ")" : "; configure with -DLEGQP_WALK_SET=paper or full for every solver)"));
     fail("MPC solver '" + a.mpc + "' is compiled at N = " + std::to_string(N) + " for --np " + have + " only, not " +
-         std::to_string(a.np) + (kFullSweep ? "" : " (configure with -DLEGQP_WALK_FULL=ON for the registry's subset)"));
+         std::to_string(a.np) + (kAllLevels ? "" : " (configure with -DLEGQP_WALK_SET=full for the registry's subset)"));
   }
   const WbcEntry* we = find_wbc(a.wbc, a.wbc_solver);
   if (!we) fail("no WBC solver '" + a.wbc_solver + "' for the " + a.wbc + " form (--list shows them)");

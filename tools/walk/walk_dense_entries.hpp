@@ -19,15 +19,15 @@ void add_dense_entries(std::vector<MpcEntry<N>>& out) {
   add_levels<GoldfarbIdnani, N>(
       out, std::vector<std::pair<std::string, GoldfarbIdnaniSettings>>{{"goldfarb-idnani", GoldfarbIdnaniSettings{}}},
       L{});
-  // The test build stops here: one dense solver keeps the full-condensing path covered.
-#if LEGQP_WALK_FULL
+  // The `test` set stops here: one dense solver keeps the full-condensing path covered.
+#if LEGQP_WALK_ALL_SOLVERS
   add_other_dense_entries<N>(out);
 #endif
 }
 
-#if LEGQP_WALK_FULL
+#if LEGQP_WALK_ALL_SOLVERS
 
-/// The dense solvers other than Goldfarb-Idnani (full builds only).
+/// The dense solvers other than Goldfarb-Idnani (the `paper` and `full` sets).
 template <int N>
 void add_other_dense_entries(std::vector<MpcEntry<N>>& out) {
   using L = NpList<0>;

@@ -8,15 +8,22 @@
 #include "compiled_np.hpp"
 #include "walk_models.hpp"
 
-#ifndef LEGQP_WALK_FULL
-#define LEGQP_WALK_FULL 1
+// What the build compiles (CMake option LEGQP_WALK_SET): every solver family (`paper`, `full`) or RiccatiIpm and
+// Goldfarb-Idnani only (`test`); every level of the registry's Np subset (`full`) or Np = N and 0 only.
+#ifndef LEGQP_WALK_ALL_SOLVERS
+#define LEGQP_WALK_ALL_SOLVERS 1
+#endif
+#ifndef LEGQP_WALK_ALL_LEVELS
+#define LEGQP_WALK_ALL_LEVELS 1
 #endif
 
 namespace legqp::tools::walk {
 
 /// Whether the tool compiles the registry's whole Np subset (N, the levels of compiled_np.hpp, 0) or only
-/// Np = N and Np = 0 (the test build, to keep CI's compile short).
-inline constexpr bool kFullSweep = LEGQP_WALK_FULL != 0;
+/// Np = N and Np = 0 (the `test` and `paper` sets, to keep their compile short).
+inline constexpr bool kAllLevels = LEGQP_WALK_ALL_LEVELS != 0;
+/// Whether every solver family is compiled, or RiccatiIpm and Goldfarb-Idnani only (the `test` set).
+inline constexpr bool kAllSolvers = LEGQP_WALK_ALL_SOLVERS != 0;
 
 /// Adds `Solver` at Np = K for every K of the list, under the names `names` with their settings.
 template <template <class> class Solver, int N, class Settings, int... Ks>
@@ -38,16 +45,16 @@ void add_levels(std::vector<MpcEntry<N>>& out, const std::vector<std::pair<std::
   (one(std::integral_constant<int, Ks>{}), ...);
 }
 
-/// The stage-wise levels of horizon N the tool compiles: N always, the registry's subset in a full build.
+/// The stage-wise levels of horizon N the tool compiles: N always, the registry's subset in the `full` set.
 template <int N>
 struct WalkOcpLevels;
 template <int N>
-  requires(!kFullSweep)
+  requires(!kAllLevels)
 struct WalkOcpLevels<N> {
   using type = NpList<N>;
 };
 template <int N>
-  requires(kFullSweep)
+  requires(kAllLevels)
 struct WalkOcpLevels<N> {
   template <int... Ks>
   static NpList<N, Ks...> prepend(NpList<Ks...>);

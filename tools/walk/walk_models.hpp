@@ -143,8 +143,8 @@ struct WbcEntry {
   std::function<std::unique_ptr<AnyWbc>()> make;
 };
 
-/// The tables (walk_*.cpp); `kFullSweep` (the CMake option LEGQP_WALK_FULL) says whether every level of the
-/// registry's Np subset is compiled, or only Np = N and Np = 0.
+/// The tables (walk_*.cpp); `kAllSolvers` and `kAllLevels` (the CMake option LEGQP_WALK_SET) say which solvers
+/// and condensing levels are compiled.
 template <int N>
 const std::vector<MpcEntry<N>>& mpc_entries();
 const std::vector<WbcEntry>& wbc_entries();

@@ -2,7 +2,7 @@
 // two horizons' dense instantiations compile in parallel.
 #include "legqp/solvers/dense/goldfarb_idnani.hpp"
 #include "walk_entries.hpp"
-#if LEGQP_WALK_FULL
+#if LEGQP_WALK_ALL_SOLVERS
 #include "legqp/solvers/dense/dense_admm.hpp"
 #include "legqp/solvers/dense/dense_ipm.hpp"
 #include "legqp/solvers/dense/dual_active_set.hpp"

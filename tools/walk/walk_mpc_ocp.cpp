@@ -17,7 +17,7 @@ std::vector<MpcEntry<N>> make_table() {
   for (IpmMode m : {IpmMode::kSpeedAbs, IpmMode::kSpeed, IpmMode::kBalance, IpmMode::kRobust})
     ipm.emplace_back("ipm:" + std::string(to_string(m)), IpmSettings::for_mode(m));
   add_levels<RiccatiIpm, N>(out, ipm, typename WalkOcpLevels<N>::type{}, WarmStart::kNone);
-  if constexpr (kFullSweep) {  // the test build has the Riccati IPM only
+  if constexpr (kAllSolvers) {  // the `test` set has the Riccati IPM only
     // "admm" is OSQP's defaults, as in legqp-solve; "admm:acados" is OSQP as the paper ran it through acados
     // (polish on, termination checked every 5 iterations; facts §1).
     AdmmSettings acados;
