@@ -114,6 +114,8 @@ def main():
     ap.add_argument("--attempts", type=int, default=3, help="attempts per experiment while it falls (paper: 3)")
     ap.add_argument("--replay", default="", help="the legqp-replay binary: also record one trot per horizon with "
                     "the paper's default and replay it with every selected MPC configuration, cold and warm")
+    ap.add_argument("--replay-window", default="", help="SKIP:COUNT: replay only COUNT recorded QPs after the "
+                    "first SKIP (default: all of them)")
     ap.add_argument("--list", action="store_true", help="print the experiment list and exit")
     a = ap.parse_args()
     mpc, wbc = compiled(a.walk)
@@ -181,7 +183,11 @@ def replays(a, exps):
                 subprocess.run([a.walk, "--scenario", os.path.join(a.scenario_dir, "trot.json"), "--horizon", str(n),
                                 "--latency", "none", "--record", rec, "--quiet"], check=True, capture_output=True)
             bar(i, len(todo), t0, f"replay {m} N={n} np={k} {w}")
-            r = subprocess.run([a.replay, "--qps", rec, "--solver", m, "--np", str(k), "--warm", w],
+            window = []
+            if a.replay_window:
+                skip, count = a.replay_window.split(":")
+                window = ["--skip", skip, "--count", count]
+            r = subprocess.run([a.replay, "--qps", rec, "--solver", m, "--np", str(k), "--warm", w] + window,
                                capture_output=True, text=True)
             row = json.loads(r.stdout) if r.returncode == 0 else dict(error=r.stderr.strip()[-300:])
             row.update(id=f"{m}-N{n}-np{k}-{w}", mpc=m, horizon=n, np=k, warm=w)

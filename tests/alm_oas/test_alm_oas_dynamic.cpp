@@ -57,6 +57,55 @@ TEST(ProxAlm, MarosMeszaros) {
 }
 
 TEST(ProxAlm, QuadMpcN10) { solve_file<Alm>("data/dense/QUADMPC_N10.txt", legqp::test::tight_alm(1e-9)); }
+
+// "Solved" means solved (legqp, not ProxQP): at the defaults (eps_abs 1e-5, eps_rel 0) the stopping test holds
+// complementarity as well as the primal and dual residuals, so a `solved` point has every KKT norm of the original
+// problem within eps_abs, on the shared files and on random degenerate QPs. Without the complementarity test the
+// method stops with multipliers on inactive rows.
+TEST(ProxAlmContract, SolvedAtTheDefaultsMeansEveryKktNormWithinEpsAbs) {
+  std::vector<std::string> files;
+  for (const auto& name : legqp::test::maros_files()) files.push_back("data/maros/" + name + ".txt");
+  files.push_back("data/dense/QUADMPC_N10.txt");
+  files.push_back("data/dense/QUADMPC_N20.txt");
+  const legqp::ProxAlmSettings defaults{};
+  int solved = 0;
+  for (const auto& rel : files) {
+    SCOPED_TRACE(rel);
+    auto f = legqp::test::load_dense(rel);
+    Alm alm(f.qp.nv(), f.qp.neq(), f.qp.nin(), defaults);
+    DynSol sol(f.qp.nv(), f.qp.neq(), f.qp.nin());
+    const auto info = alm.solve(f.qp, sol);
+    if (info.status != Status::kSolved) continue;
+    ++solved;
+    const auto kkt = legqp::kkt_residual(f.qp, sol);
+    EXPECT_LE(kkt.max(), defaults.eps_abs) << "stat " << kkt.stat << " eq " << kkt.eq << " ineq " << kkt.ineq
+                                           << " comp " << kkt.comp;
+  }
+  EXPECT_GE(solved, static_cast<int>(files.size()) - 1);
+  std::mt19937 rng(33);
+  for (int t = 0; t < 60; ++t) {
+    SCOPED_TRACE(t);
+    const int n = 2 + static_cast<int>(rng() % 14), neq = static_cast<int>(rng() % (n / 2 + 1)),
+              nin = static_cast<int>(rng() % (2 * n));
+    Dyn qp(n, neq, nin);
+    legqp::test::random_degenerate_qp(qp, rng, t);
+    DynSol sol(n, neq, nin);
+    Alm alm(n, neq, nin, defaults);
+    if (alm.solve(qp, sol).status == Status::kSolved) EXPECT_LE(legqp::kkt_residual(qp, sol).max(), defaults.eps_abs);
+  }
+}
+
+// The failure the complementarity test removes, on a shared file: with it off, HS35 stops at a point whose
+// complementarity residual is far above eps_abs.
+TEST(ProxAlmContract, WithoutTheComplementarityTestHs35StopsEarly) {
+  auto f = legqp::test::load_dense("data/maros/HS35.txt");
+  legqp::ProxAlmSettings s;
+  s.check_complementarity = false;
+  Alm alm(f.qp.nv(), f.qp.neq(), f.qp.nin(), s);
+  DynSol sol(f.qp.nv(), f.qp.neq(), f.qp.nin());
+  ASSERT_EQ(alm.solve(f.qp, sol).status, Status::kSolved);
+  EXPECT_GT(legqp::kkt_residual(f.qp, sol).comp, 10 * s.eps_abs);
+}
 TEST(OnlineActiveSet, MarosMeszarosDefaultWithRegularisation) {
   for (const auto& name : legqp::test::maros_files()) {
     SCOPED_TRACE(name);

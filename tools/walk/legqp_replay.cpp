@@ -27,6 +27,7 @@ using namespace legqp;
 using namespace legqp::tools::walk;
 
 constexpr const char* kUsage = R"(usage: legqp-replay --qps FILE.jsonl --solver NAME [--np K] [--warm sequence|cold]
+                    [--skip K] [--count M]
 
 Solves the recorded MPC QPs of FILE (legqp-walk --record) in order and prints one JSON line: solved count,
 failures, median / p90 / max time (condense + solve + expand), iterations, the largest KKT residual of the sparse
@@ -36,6 +37,8 @@ problems, and the largest difference of the first forces from the recorded ones.
   --solver NAME   an MPC solver of legqp-walk --list
   --np K          condensing blocks (default N, sparse; 0 for the dense solvers)
   --warm MODE     cold (default): every solve from scratch; sequence: each from the previous solution
+  --skip K        start at the (K+1)-th recorded QP (default 0); skipped lines are not parsed
+  --count M       solve at most M QPs (default all)
 )";
 
 [[noreturn]] void fail(const std::string& msg, int code = 2) {
@@ -45,7 +48,7 @@ problems, and the largest difference of the first forces from the recorded ones.
 
 struct Args {
   std::string qps, solver;
-  int np = -1;
+  int np = -1, skip = 0, count = -1;
   bool sequence = false;
 };
 
@@ -59,6 +62,10 @@ Args parse_args(int argc, char** argv) {
       a.solver = args.value();
     } else if (args.is("--np")) {
       a.np = args.int_value(0, 20);
+    } else if (args.is("--skip")) {
+      a.skip = args.int_value(0, 100000000);
+    } else if (args.is("--count")) {
+      a.count = args.int_value(1, 100000000);
     } else if (args.is("--warm")) {
       const std::string& v = args.value();
       if (v == "sequence") a.sequence = true;
@@ -94,7 +101,8 @@ int replay(const Args& a, std::ifstream& in, std::string first_line) {
   std::string line = std::move(first_line);
   do {
     ++line_no;
-    if (line.empty()) continue;
+    if (line.empty() || line_no <= a.skip) continue;
+    if (a.count >= 0 && static_cast<int>(times.size()) >= a.count) break;
     nlohmann::json doc;
     try {
       doc = nlohmann::json::parse(line);
@@ -132,6 +140,7 @@ int replay(const Args& a, std::ifstream& in, std::string first_line) {
   j["horizon"] = N;
   j["np"] = np;
   j["warm"] = a.sequence ? "sequence" : "cold";
+  j["skip"] = a.skip;
   j["problems"] = n;
   j["solved"] = solved;
   j["failures"] = failures;

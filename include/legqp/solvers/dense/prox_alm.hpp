@@ -70,6 +70,10 @@ struct ProxAlmSettings {
   double eps_refact = 1e-6;           ///< relative refinement target of a Newton solve (ProxQP eps_refact 1e-6)
   double eps_primal_inf = 1e-4;       ///< primal infeasibility tolerance (ProxQP 1e-4)
   double eps_dual_inf = 1e-4;         ///< dual infeasibility tolerance (ProxQP 1e-4)
+  /// legqp, not ProxQP: the stopping test also requires complementarity, max |z_i (bound_i - v_i)| <= eps_abs +
+  /// eps_rel * scale over the rows and bounds with a nonzero multiplier. Without it the test accepts points whose
+  /// multipliers sit on inactive rows (ProxQP's default "solved" at complementarity residuals up to 18).
+  bool check_complementarity = true;
   bool check_duality_gap = false;     ///< also require a small duality gap (ProxQP false; see docs: true is safer)
   double eps_duality_gap_abs = 1e-4;  ///< (ProxQP 1e-4)
   double eps_duality_gap_rel = 0.0;   ///< (ProxQP 0)
@@ -174,11 +178,14 @@ class ProxAlm {
       residuals(qp, pri, dua, pri_scale, dua_scale);
       info.res_eq = pri;
       info.res_stat = dua;
+      const double comp = complementarity(qp);
+      info.res_comp = comp;
       if (!std::isfinite(pri) || !std::isfinite(dua)) {
         info.status = Status::kNumericalFailure;
         return finish(qp, sol, info, clock, true);
       }
       if (pri <= s.eps_abs + s.eps_rel * pri_scale && dua <= s.eps_abs + s.eps_rel * dua_scale &&
+          (!s.check_complementarity || comp <= s.eps_abs + s.eps_rel * std::max(pri_scale, dua_scale)) &&
           gap_ok(qp)) {
         info.status = Status::kSolved;
         return finish(qp, sol, info, clock, true);
@@ -314,6 +321,20 @@ class ProxAlm {
     if (finite_upper(u)) r = std::max(r, v - u);
     if (finite_lower(l)) r = std::max(r, l - v);
     return r;
+  }
+
+  // Largest |multiplier x distance to its bound| over the inequality rows (cx_ from residuals()) and the bounds;
+  // a nonzero multiplier on an infinite side counts in full.
+  double complementarity(const Problem& qp) const noexcept {
+    auto side = [](double z, double v, double l, double u) {
+      if (z > 0) return finite_upper(u) ? std::abs(z * (u - v)) : z;
+      if (z < 0) return finite_lower(l) ? std::abs(z * (v - l)) : -z;
+      return 0.0;
+    };
+    double c = 0.0;
+    for (int i = 0; i < nin_; ++i) c = std::max(c, side(z_[i], cx_[i], qp.lg[i], qp.ug[i]));
+    for (int i = 0; i < n_; ++i) c = std::max(c, side(zb_[i], x_[i], qp.lb[i], qp.ub[i]));
+    return std::isnan(c) ? kInf : c;
   }
 
   // Duality gap x'Hx + g'x + b'y + support terms of the inequality multipliers (only when asked for).
