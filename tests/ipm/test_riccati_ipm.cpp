@@ -308,4 +308,131 @@ TEST(RiccatiIpmWarmStart, ShiftedSequenceNeedsFewerIterations) {
   EXPECT_LT(it_warm, it_cold);
 }
 
+// The sparse kernels of the Riccati recursion against Eigen's dense products, on patterns from empty to full.
+TEST(RiccatiIpmKernels, ColPatternProductsMatchDense) {
+  std::mt19937 rng(7u);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (double density : {0.0, 0.1, 0.3, 0.6, 1.0}) {
+    SCOPED_TRACE(density);
+    Eigen::Matrix<double, 13, 12> m;
+    for (int r = 0; r < 13; ++r)
+      for (int c = 0; c < 12; ++c) m(r, c) = u(rng) < 2.0 * density - 1.0 ? u(rng) : 0.0;
+    legqp::detail::ColPattern<13, 12> pat;
+    pat.find(m);
+    EXPECT_EQ(pat.start[12], static_cast<int>((m.array() != 0.0).count()));
+    EXPECT_EQ(pat.sparse, 3 * pat.start[12] <= 13 * 12);
+    const Eigen::Matrix<double, 12, 1> x = Eigen::Matrix<double, 12, 1>::Random();
+    const Eigen::Matrix<double, 13, 1> y = Eigen::Matrix<double, 13, 1>::Random();
+    Eigen::Matrix<double, 13, 1> mx = y;
+    pat.add_mul(m, x, mx);
+    EXPECT_LE((mx - (y + m * x)).cwiseAbs().maxCoeff(), 1e-14);
+    Eigen::Matrix<double, 12, 1> mty = x;
+    pat.add_tmul(m, y, mty);
+    EXPECT_LE((mty - (x + m.transpose() * y)).cwiseAbs().maxCoeff(), 1e-14);
+    Eigen::Matrix<double, 13, 13> P = Eigen::Matrix<double, 13, 13>::Random();
+    Eigen::Matrix<double, 13, 1> pc;
+    for (int c = 0; c < 12; ++c) {
+      pat.mul_col(P, m, c, pc);
+      EXPECT_LE((pc - P * m.col(c)).cwiseAbs().maxCoeff(), 1e-14);
+      EXPECT_NEAR(pat.col_dot(m, c, y), m.col(c).dot(y), 1e-14);
+    }
+  }
+}
+
+// Dense stage matrices (no zero to skip) and the MPC's sparse ones give the same solution: the MPC file with
+// every zero of A and B replaced by a tiny entry is solved by the dense kernels, and its solution stays within
+// 1e-9 of the original's.
+TEST(RiccatiIpmKernels, SparseAndDensePathsAgreeOnTheMpc) {
+  using L = legqp::io::MpcFileLayout<20>;
+  auto qp = load_file<20>("data/ocp/qp_N20.json");
+  auto dense = std::make_unique<OcpQp<L>>(*qp);
+  legqp::for_each_stage(
+      [](int, auto& st) {
+        using St = std::remove_cv_t<std::remove_reference_t<decltype(st)>>;
+        if constexpr (St::nx_next > 0) {
+          st.A = (st.A.array() == 0.0).select(1e-300, st.A);
+          st.B = (st.B.array() == 0.0).select(1e-300, st.B);
+        }
+      },
+      dense->stages);
+  for (IpmMode m : kModes) {
+    SCOPED_TRACE(std::string(legqp::to_string(m)));
+    auto solver = std::make_unique<RiccatiIpm<OcpQp<L>>>(IpmSettings::for_mode(m));
+    auto a = std::make_unique<OcpSolution<L>>();
+    auto b = std::make_unique<OcpSolution<L>>();
+    const auto ia = solver->solve(*qp, *a);
+    const auto ib = solver->solve(*dense, *b);
+    ASSERT_EQ(ia.status, Status::kSolved);
+    ASSERT_EQ(ib.status, Status::kSolved);
+    EXPECT_EQ(ia.iterations, ib.iterations);
+    double du = 0.0;
+    legqp::for_each_stage(
+        [&](int, const auto& sa, const auto& sb) {
+          if constexpr (std::remove_cv_t<std::remove_reference_t<decltype(sa.u)>>::SizeAtCompileTime > 0)
+            du = std::max(du, (sa.u - sb.u).cwiseAbs().maxCoeff());
+        },
+        a->stages, b->stages);
+    EXPECT_LE(du, 1e-9);
+  }
+}
+
+// A warm start with the Hessian of the last probed problem skips the convexity probe (one factorisation per
+// iteration, none more), gives what a fresh solver gives, and a changed Hessian is probed again: an
+// indefinite R is still caught.
+TEST(RiccatiIpmWarmStart, SameHessianSkipsTheProbeAndAChangedOneIsProbed) {
+  using L = legqp::io::MpcFileLayout<10>;
+  auto qp = load_file<10>("data/ocp/qp_N10.json");
+  auto solver = std::make_unique<RiccatiIpm<OcpQp<L>>>(IpmSettings::for_mode(IpmMode::kBalance));
+  auto sol = std::make_unique<OcpSolution<L>>();
+  const auto cold = solver->solve(*qp, *sol);
+  ASSERT_EQ(cold.status, Status::kSolved);
+  EXPECT_EQ(cold.factorizations, cold.iterations + 1);
+  auto start = std::make_unique<OcpSolution<L>>(*sol);
+  auto& b0 = qp->template stage<0>().b;
+  for (int i = 0; i < b0.size(); ++i) b0[i] *= (i % 2 ? 0.99 : 1.01);
+  const auto warm = solver->solve(*qp, *sol, WarmStart::kPrimalDual);
+  ASSERT_EQ(warm.status, Status::kSolved);
+  EXPECT_EQ(warm.factorizations, warm.iterations);
+  // A fresh solver (nothing remembered) probes, and reaches the same point.
+  auto fresh = std::make_unique<RiccatiIpm<OcpQp<L>>>(IpmSettings::for_mode(IpmMode::kBalance));
+  auto other = std::make_unique<OcpSolution<L>>(*start);
+  const auto probed = fresh->solve(*qp, *other, WarmStart::kPrimalDual);
+  ASSERT_EQ(probed.status, Status::kSolved);
+  EXPECT_EQ(probed.factorizations, probed.iterations + 1);
+  EXPECT_EQ(probed.iterations, warm.iterations);
+  EXPECT_LE((other->template stage<0>().u - sol->template stage<0>().u).cwiseAbs().maxCoeff(), 1e-12);
+  // An indefinite input Hessian at one stage: the warm start must probe, and says not_convex.
+  qp->template stage<3>().R(2, 2) = -50.0;
+  EXPECT_EQ(solver->solve(*qp, *sol, WarmStart::kPrimalDual).status, Status::kNotConvex);
+}
+
+// speed_abs stops on mu as HPIPM's SPEED_ABS does, and on stationarity too: warm-started from a far point (the
+// solution of a problem whose dynamics offset is 30 % off), a `solved` exit is stationary to tol_stat.
+TEST(RiccatiIpmWarmStart, SpeedAbsSolvedFromAFarStartIsStationary) {
+  using L = legqp::io::MpcFileLayout<20>;
+  auto qp = load_file<20>("data/ocp/qp_N20.json");
+  const IpmSettings s = IpmSettings::for_mode(IpmMode::kSpeedAbs);
+  auto solver = std::make_unique<RiccatiIpm<OcpQp<L>>>(s);
+  auto sol = std::make_unique<OcpSolution<L>>();
+  ASSERT_EQ(solver->solve(*qp, *sol).status, Status::kSolved);
+  std::mt19937 rng(5u);
+  std::uniform_real_distribution<double> f(0.7, 1.3);
+  int solved = 0;
+  for (int t = 0; t < 20; ++t) {
+    auto far = std::make_unique<OcpQp<L>>(*qp);
+    legqp::for_each_stage(
+        [&](int, auto& st) {
+          for (int i = 0; i < st.b.size(); ++i) st.b[i] *= f(rng);
+          for (int i = 0; i < st.r.size(); ++i) st.r[i] *= f(rng);
+        },
+        far->stages);
+    auto start = std::make_unique<OcpSolution<L>>(*sol);
+    const auto info = solver->solve(*far, *start, WarmStart::kPrimalDual);
+    if (info.status != Status::kSolved) continue;
+    ++solved;
+    EXPECT_LE(legqp::kkt_residual(*far, *start).stat, s.tol_stat);
+  }
+  EXPECT_GT(solved, 0);
+}
+
 }  // namespace

@@ -31,6 +31,58 @@ namespace legqp {
 
 namespace detail {
 
+/// \brief Nonzero pattern of an R x C stage matrix, column by column.
+///
+/// Found on every solve by `find()` (one pass over the matrix, cheap next to one factorisation), so that the
+/// products with a sparse A or B skip their zeros: the SRBD's A is the identity plus 9 entries (22 of 169) and
+/// each column of its B has 3 or 4 nonzeros. `sparse` says whether that pays (at most a third of the entries
+/// nonzero); a dense or condensed stage keeps Eigen's dense kernels.
+template <int R, int C>
+struct ColPattern {
+  std::array<int, (R * C > 0 ? R * C : 1)> rows{};  // row indices of the nonzeros, column after column
+  std::array<int, C + 1> start{};                    // column c: rows[start[c]] .. rows[start[c + 1] - 1]
+  bool sparse = false;
+
+  template <class M>
+  void find(const M& m) noexcept {
+    int n = 0;
+    for (int c = 0; c < C; ++c) {
+      start[c] = n;
+      for (int r = 0; r < R; ++r)
+        if (m(r, c) != 0.0) rows[n++] = r;
+    }
+    start[C] = n;
+    sparse = R > 0 && C > 0 && 3 * n <= R * C;
+  }
+  /// m.col(c) . v over the nonzeros.
+  template <class M, class V>
+  double col_dot(const M& m, int c, const V& v) const noexcept {
+    double s = 0.0;
+    for (int i = start[c]; i < start[c + 1]; ++i) s += m(rows[i], c) * v[rows[i]];
+    return s;
+  }
+  /// y += m x.
+  template <class M, class X, class Y>
+  void add_mul(const M& m, const X& x, Y& y) const noexcept {
+    for (int c = 0; c < C; ++c) {
+      const double xc = x[c];
+      if (xc == 0.0) continue;
+      for (int i = start[c]; i < start[c + 1]; ++i) y[rows[i]] += m(rows[i], c) * xc;
+    }
+  }
+  /// y += m' x.
+  template <class M, class X, class Y>
+  void add_tmul(const M& m, const X& x, Y& y) const noexcept {
+    for (int c = 0; c < C; ++c) y[c] += col_dot(m, c, x);
+  }
+  /// out = P m.col(c) for a dense R x R matrix P (axpys over P's columns).
+  template <class M, class P, class Out>
+  void mul_col(const P& pm, const M& m, int c, Out&& out) const noexcept {
+    out.setZero();
+    for (int i = start[c]; i < start[c + 1]; ++i) out.noalias() += m(rows[i], c) * pm.col(rows[i]);
+  }
+};
+
 /// Workspace of one stage of the Riccati IPM. Constraint sides are ordered [lower (nh); upper (nh)] with
 /// nh = nbu + nbx + ng rows ordered [input boxes; state boxes; general rows].
 template <class Shape>
@@ -51,6 +103,8 @@ struct RiccatiIpmStage {
   bool has_C = false;
   std::array<int, ng * nu> d_cols{};  // nonzero columns of each row of D (rows touch few inputs)
   std::array<int, ng> d_count{};
+  ColPattern<nxn, nx> a_pat;  // nonzeros of A and B (see ColPattern)
+  ColPattern<nxn, nu> b_pat;
   // residuals: stationarity in u and x, dynamics, inequalities (v - lo - t, up - v - t), complementarity rhs
   Vec<nu> ru = Vec<nu>::Zero();
   Vec<nx> rx = Vec<nx>::Zero();
@@ -81,10 +135,20 @@ struct RiccatiIpmStage {
   Mat<nx, nx> Qk = Mat<nx, nx>::Zero();
   BigMat<nxn, nu> PB;     // column a: P_{k+1} B e_{free a}
   Mat<nx, nxn> AtP = Mat<nx, nxn>::Zero();
+  Mat<nxn, nx> PA = Mat<nxn, nx>::Zero();  // P_{k+1} A, when A is sparse
   /// Large inputs use the column-oriented (vectorised) Cholesky kernels.
   static constexpr bool kLarge = !kFitsFixed<nu, nu>;
 
+  // The Hessian blocks and fixed inputs of the last probed problem: a warm start that brings the same ones
+  // skips the convexity probe (RiccatiIpm::solve).
+  Mat<nx, nx> Q_seen = Mat<nx, nx>::Zero();
+  BigMat<nu, nu> R_seen;
+  BigMat<nu, nx> S_seen;
+  Vec<nu> fixed_seen = Vec<nu>::Zero();
+
   RiccatiIpmStage() {
+    allocate(R_seen, nu, nu);
+    allocate(S_seen, nu, nx);
     allocate(L, nu, nu);
     allocate(Wt, nx, nu);
     allocate(Rk, nu, nu);
@@ -116,6 +180,24 @@ inline void gemm_set(D&& d, const A& a, const B& b) noexcept {
     d.noalias() = a.lazyProduct(b);
   } else if constexpr (kNonEmpty<D>) {
     d.setZero();
+  }
+}
+
+// y += m x and y += m' x, through the pattern when it is sparse, else Eigen's dense product.
+template <class Pat, class M, class X, class Y>
+inline void pat_add_mul(const Pat& pat, const M& m, const X& x, Y&& y) noexcept {
+  if (pat.sparse) {
+    pat.add_mul(m, x, y);
+  } else {
+    gemm_add(y, m, x);
+  }
+}
+template <class Pat, class M, class X, class Y>
+inline void pat_add_tmul(const Pat& pat, const M& m, const X& x, Y&& y) noexcept {
+  if (pat.sparse) {
+    pat.add_tmul(m, x, y);
+  } else {
+    gemm_add(y, m.transpose(), x);
   }
 }
 
@@ -194,15 +276,31 @@ class RiccatiIpm {
       return finish_invalid(qp, sol, info, clock);
     }
     // Convexity probe: factorise the equality-constrained problem (no barrier). It also gives the
-    // minimiser of that problem, a cold start that satisfies the dynamics.
+    // minimiser of that problem, a cold start that satisfies the dynamics. A warm start whose Hessian blocks
+    // and fixed inputs are those of the last probed problem skips it once those blocks are known to be
+    // positive semidefinite stage by stage (then the problem is convex whatever its A and B): the MPC's case,
+    // where each cycle changes the dynamics, the gradient and the bounds but not Q, R and S.
     reg_ = settings_.reg_prim;
     set_point_zero(qp);
-    compute_residuals(qp, /*with_ineq=*/false);
-    const detail::CholResult probe = factorize(qp, /*barrier=*/false);
-    ++info.factorizations;
-    if (probe == detail::CholResult::kIndefinite) {
-      info.status = Status::kNotConvex;
-      return finish_invalid(qp, sol, info, clock);
+    bool probe_needed = true;
+    if (ws != WarmStart::kNone && hessian_seen_ && same_hessian(qp)) {
+      if (hessian_psd_ < 0) hessian_psd_ = stage_blocks_psd(qp) ? 1 : 0;
+      probe_needed = hessian_psd_ != 1;
+    }
+    detail::CholResult probe = detail::CholResult::kOk;
+    if (probe_needed) {
+      compute_residuals(qp, /*with_ineq=*/false);
+      probe = factorize(qp, /*barrier=*/false);
+      ++info.factorizations;
+      if (probe == detail::CholResult::kIndefinite) {
+        hessian_seen_ = false;
+        info.status = Status::kNotConvex;
+        return finish_invalid(qp, sol, info, clock);
+      }
+      if (!hessian_seen_ || !same_hessian(qp)) {
+        remember_hessian(qp);
+        hessian_psd_ = -1;
+      }
     }
     if (ws == WarmStart::kNone) {
       if (probe == detail::CholResult::kOk) {
@@ -263,6 +361,10 @@ class RiccatiIpm {
           using St = detail::Bare<decltype(st)>;
           constexpr int nu = St::nu, nbu = St::nbu, nbx = St::nbx, ng = St::ng, nh = nbu + nbx + ng;
           w.has_C = ng > 0 && St::nx > 0 && st.C.cwiseAbs().maxCoeff() > 0.0;
+          if constexpr (St::nx_next > 0) {
+            w.a_pat.find(st.A);
+            w.b_pat.find(st.B);
+          }
           w.fixed.setZero();
           w.ufix.setZero();
           for (int i = 0; i < nbu; ++i) {
@@ -323,6 +425,71 @@ class RiccatiIpm {
         },
         qp.stages, work_);
     return feasible;
+  }
+
+  // ---- the probe's cache -------------------------------------------------------------------------
+  // Whether every stage's Q, R, S and fixed inputs are bitwise those remembered.
+  bool same_hessian(const Problem& qp) const noexcept {
+    bool same = true;
+    for_each_stage(
+        [&](int, const auto& st, const auto& w) {
+          if (!same) return;
+          using St = detail::Bare<decltype(st)>;
+          if constexpr (St::nx > 0) same = same && (st.Q.array() == w.Q_seen.array()).all();
+          if constexpr (St::nu > 0) {
+            same = same && (st.R.array() == w.R_seen.array()).all() && (w.fixed.array() == w.fixed_seen.array()).all();
+            if constexpr (St::nx > 0) same = same && (st.S.array() == w.S_seen.array()).all();
+          }
+        },
+        qp.stages, work_);
+    return same;
+  }
+  void remember_hessian(const Problem& qp) noexcept {
+    for_each_stage(
+        [&](int, const auto& st, auto& w) {
+          w.Q_seen = st.Q;
+          w.R_seen = st.R;
+          w.S_seen = st.S;
+          w.fixed_seen = w.fixed;
+        },
+        qp.stages, work_);
+    hessian_seen_ = true;
+  }
+  // Whether each stage block [Q S_f'; S_f R_ff] (free inputs f) is positive semidefinite to a relative 1e-9:
+  // Cholesky of R_ff + eps I, then of the Schur complement Q + eps I - S_f' (R_ff + eps I)^{-1} S_f. Uses the
+  // factorisation's scratch (L, Wt, Qk, P), which the next factorisation overwrites.
+  bool stage_blocks_psd(const Problem& qp) noexcept {
+    bool psd = true;
+    for_each_stage(
+        [&](int, const auto& st, auto& w) {
+          if (!psd) return;
+          using St = detail::Bare<decltype(st)>;
+          constexpr int nx = St::nx;
+          const int nf = w.nfree;
+          double scale = 1.0;
+          for (int a = 0; a < nf; ++a) scale = std::max(scale, std::abs(st.R(w.free_idx[a], w.free_idx[a])));
+          if constexpr (nx > 0) scale = std::max(scale, st.Q.diagonal().cwiseAbs().maxCoeff());
+          const double eps = 1e-9 * scale;
+          for (int a = 0; a < nf; ++a)
+            for (int b = 0; b <= a; ++b) w.L(a, b) = st.R(w.free_idx[a], w.free_idx[b]) + (a == b ? eps : 0.0);
+          if (chol(w, nf) != detail::CholResult::kOk) {
+            psd = false;
+            return;
+          }
+          if constexpr (nx > 0) {
+            for (int a = 0; a < nf; ++a) {
+              w.Wt.col(a) = st.S.row(w.free_idx[a]).transpose();
+              for (int b = 0; b < a; ++b) w.Wt.col(a) -= w.L(a, b) * w.Wt.col(b);
+              w.Wt.col(a) *= 1.0 / w.L(a, a);
+            }
+            w.P = st.Q;
+            w.P.diagonal().array() += eps;
+            for (int a = 0; a < nf; ++a) w.P.noalias() -= w.Wt.col(a) * w.Wt.col(a).transpose();
+            psd = detail::cholesky_lower(w.P, nx) == detail::CholResult::kOk;
+          }
+        },
+        qp.stages, work_);
+    return psd;
   }
 
   // ---- iterate handling -------------------------------------------------------------------------
@@ -459,8 +626,8 @@ class RiccatiIpm {
           detail::gemm_add(w.rx, st.S.transpose(), w.u);
           w.rx += st.q;
           if constexpr (St::nx_next > 0) {
-            detail::gemm_add(w.ru, st.B.transpose(), w.pi);
-            detail::gemm_add(w.rx, st.A.transpose(), w.pi);
+            detail::pat_add_tmul(w.b_pat, st.B, w.pi, w.ru);
+            detail::pat_add_tmul(w.a_pat, st.A, w.pi, w.rx);
           }
           if (with_ineq) {
             Vec<nh> v;
@@ -495,9 +662,9 @@ class RiccatiIpm {
           const auto& [st, w] = cur;
           auto& [stn, wn] = nxt;
           (void)stn;
-          detail::gemm_set(w.rb, st.A, w.x);
-          detail::gemm_add(w.rb, st.B, w.u);
-          w.rb += st.b - wn.x;
+          w.rb = st.b - wn.x;
+          detail::pat_add_mul(w.a_pat, st.A, w.x, w.rb);
+          detail::pat_add_mul(w.b_pat, st.B, w.u, w.rb);
           wn.rx -= w.pi;
           eq = std::max(eq, w.rb.template lpNorm<Eigen::Infinity>());
           stat = std::max(stat, wn.rx.template lpNorm<Eigen::Infinity>());
@@ -512,7 +679,11 @@ class RiccatiIpm {
   }
 
   bool converged(double mu, bool abs_form) const noexcept {
-    if (abs_form) return mu <= settings_.tol_comp && res_eq_ <= settings_.tol_stat && res_ineq_ <= settings_.tol_stat;
+    // The absolute form stops on mu as HPIPM's speed_abs does, and on stationarity too: after shortened steps
+    // (a warm start far from the new solution) the iterate can reach a small mu away from stationarity.
+    if (abs_form)
+      return mu <= settings_.tol_comp && res_eq_ <= settings_.tol_stat && res_ineq_ <= settings_.tol_stat &&
+             res_stat_ <= settings_.tol_stat;
     return res_stat_ <= settings_.tol_stat && res_eq_ <= settings_.tol_eq && res_ineq_ <= settings_.tol_ineq &&
            res_comp_ <= settings_.tol_comp;
   }
@@ -584,10 +755,17 @@ class RiccatiIpm {
           barrier_blocks(st, w, barrier, Rk, Sk, Qk);
           // Only the free inputs enter the recursion: the fixed ones are eliminated exactly.
           const int nf = w.nfree;
-          for (int a = 0; a < nf; ++a) PB.col(a).noalias() = wn.P.lazyProduct(st.B.col(w.free_idx[a]));
-          for (int a = 0; a < nf; ++a)
-            for (int b = 0; b <= a; ++b)
-              Rc(a, b) = Rk(w.free_idx[a], w.free_idx[b]) + PB.col(a).dot(st.B.col(w.free_idx[b]));
+          if (w.b_pat.sparse) {
+            for (int a = 0; a < nf; ++a) w.b_pat.mul_col(wn.P, st.B, w.free_idx[a], PB.col(a));
+            for (int a = 0; a < nf; ++a)
+              for (int b = 0; b <= a; ++b)
+                Rc(a, b) = Rk(w.free_idx[a], w.free_idx[b]) + w.b_pat.col_dot(st.B, w.free_idx[b], PB.col(a));
+          } else {
+            for (int a = 0; a < nf; ++a) PB.col(a).noalias() = wn.P.lazyProduct(st.B.col(w.free_idx[a]));
+            for (int a = 0; a < nf; ++a)
+              for (int b = 0; b <= a; ++b)
+                Rc(a, b) = Rk(w.free_idx[a], w.free_idx[b]) + PB.col(a).dot(st.B.col(w.free_idx[b]));
+          }
           w.L = Rc;
           const detail::CholResult r = chol(w, nf);
           if (r == detail::CholResult::kIndefinite) {
@@ -608,16 +786,43 @@ class RiccatiIpm {
             }
           }
           if constexpr (nx > 0) {
+            // With a sparse A, A'P = (P A)' first (P A by axpys over A's nonzeros); then the columns of A'P B
+            // and of A'P A are sums over the nonzeros of B's and A's columns.
+            const bool sparse_a = w.a_pat.sparse;
+            if (sparse_a) {
+              for (int c = 0; c < nx; ++c) w.a_pat.mul_col(wn.P, st.A, c, w.PA.col(c));
+              w.AtP = w.PA.transpose();
+            }
             for (int a = 0; a < nf; ++a) {
-              w.Wt.col(a) = Sk.row(w.free_idx[a]).transpose();
-              w.Wt.col(a).noalias() += st.A.transpose().lazyProduct(PB.col(a));
+              const int ja = w.free_idx[a];
+              w.Wt.col(a) = Sk.row(ja).transpose();
+              if (sparse_a && w.b_pat.sparse) {
+                for (int i = w.b_pat.start[ja]; i < w.b_pat.start[ja + 1]; ++i)
+                  w.Wt.col(a).noalias() += st.B(w.b_pat.rows[i], ja) * w.AtP.col(w.b_pat.rows[i]);
+              } else {
+                w.Wt.col(a).noalias() += st.A.transpose().lazyProduct(PB.col(a));
+              }
               for (int b = 0; b < a; ++b) w.Wt.col(a) -= w.L(a, b) * w.Wt.col(b);
               w.Wt.col(a) *= 1.0 / w.L(a, a);
             }
-            detail::gemm_set(w.AtP, st.A.transpose(), wn.P);
             w.P = Qk;
-            detail::gemm_add(w.P, w.AtP, st.A);
-            for (int a = 0; a < nf; ++a) w.P.noalias() -= w.Wt.col(a) * w.Wt.col(a).transpose();
+            if (sparse_a) {
+              for (int j = 0; j < nx; ++j)
+                for (int i = w.a_pat.start[j]; i < w.a_pat.start[j + 1]; ++i)
+                  w.P.col(j).noalias() += st.A(w.a_pat.rows[i], j) * w.AtP.col(w.a_pat.rows[i]);
+            } else {
+              detail::gemm_set(w.AtP, st.A.transpose(), wn.P);
+              detail::gemm_add(w.P, w.AtP, st.A);
+            }
+            if constexpr (!detail::Bare<decltype(w)>::kLarge) {
+              if (nf == St::nu) {
+                w.P.noalias() -= w.Wt.lazyProduct(w.Wt.transpose());
+              } else {
+                for (int a = 0; a < nf; ++a) w.P.noalias() -= w.Wt.col(a) * w.Wt.col(a).transpose();
+              }
+            } else {
+              for (int a = 0; a < nf; ++a) w.P.noalias() -= w.Wt.col(a) * w.Wt.col(a).transpose();
+            }
           }
         },
         qp.stages, work_);
@@ -692,7 +897,11 @@ class RiccatiIpm {
           Vec<nxn> pc = wn.p;
           detail::gemm_add(pc, wn.P, w.rb);
           const int nf = w.nfree;
-          for (int a = 0; a < nf; ++a) w.w[a] = gu[w.free_idx[a]] + st.B.col(w.free_idx[a]).dot(pc);
+          if (w.b_pat.sparse) {
+            for (int a = 0; a < nf; ++a) w.w[a] = gu[w.free_idx[a]] + w.b_pat.col_dot(st.B, w.free_idx[a], pc);
+          } else {
+            for (int a = 0; a < nf; ++a) w.w[a] = gu[w.free_idx[a]] + st.B.col(w.free_idx[a]).dot(pc);
+          }
           if constexpr (detail::Bare<decltype(w)>::kLarge) {
             detail::solve_lower_cols(w.L, nf, w.w);
           } else {
@@ -700,7 +909,7 @@ class RiccatiIpm {
           }
           if constexpr (nx > 0) {
             w.p = gx;
-            detail::gemm_add(w.p, st.A.transpose(), pc);
+            detail::pat_add_tmul(w.a_pat, st.A, pc, w.p);
             for (int a = 0; a < nf; ++a) w.p -= w.w[a] * w.Wt.col(a);
           }
         },
@@ -728,8 +937,8 @@ class RiccatiIpm {
           w.du.setZero();
           for (int a = 0; a < nf; ++a) w.du[w.free_idx[a]] = -c[a];
           wn.dx = w.rb;
-          detail::gemm_add(wn.dx, st.A, w.dx);
-          detail::gemm_add(wn.dx, st.B, w.du);
+          detail::pat_add_mul(w.a_pat, st.A, w.dx, wn.dx);
+          detail::pat_add_mul(w.b_pat, st.B, w.du, wn.dx);
           w.dpi = wn.p;
           detail::gemm_add(w.dpi, wn.P, wn.dx);
         },
@@ -886,6 +1095,8 @@ class RiccatiIpm {
   Work work_;
   int num_sides_ = 0;
   double reg_ = 0.0;
+  bool hessian_seen_ = false;  // the *_seen blocks hold the Hessian of the last probed problem
+  int hessian_psd_ = -1;       // whether its stage blocks are positive semidefinite: -1 not checked yet, 0, 1
   double mu_ = 0.0, res_stat_ = 0.0, res_eq_ = 0.0, res_ineq_ = 0.0, res_comp_ = 0.0;
 };
 
