@@ -1,10 +1,11 @@
-# Records the MPC QPs of a short trot (legqp-walk --record, latency none) and replays them (legqp-replay): with
+# Records the MPC and WBC QPs of a short trot (legqp-walk --record, --record-wbc, latency none) and replays them (legqp-replay): with
 # the solver that recorded them, cold as the controller ran it, the first forces must come back to 1e-9; a dense
 # solver on the fully condensed QPs, cold and warm-started along the sequence, must solve every one to a sparse
 # KKT residual of 1e-6. Run with cmake -P (WALK, REPLAY, SCENARIO, WORK set).
 file(MAKE_DIRECTORY ${WORK})
 set(rec ${WORK}/trot.jsonl)
-execute_process(COMMAND ${WALK} --scenario ${SCENARIO} --latency none --record ${rec} --quiet
+set(rec_wbc ${WORK}/trot_wbc.jsonl)
+execute_process(COMMAND ${WALK} --scenario ${SCENARIO} --latency none --record ${rec} --record-wbc ${rec_wbc} --quiet
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "legqp-walk --record failed (${rc}): ${out} ${err}")
@@ -14,6 +15,19 @@ file(STRINGS ${rec} lines)
 list(LENGTH lines n)
 if(NOT n EQUAL solves)
   message(FATAL_ERROR "the recording has ${n} lines for ${solves} MPC solves")
+endif()
+# --record-wbc: one dense QP per WBC cycle.
+string(JSON cycles GET "${out}" wbc_stats cycles)
+file(STRINGS ${rec_wbc} wbc_lines)
+list(LENGTH wbc_lines nw)
+if(NOT nw EQUAL cycles)
+  message(FATAL_ERROR "the WBC recording has ${nw} lines for ${cycles} WBC cycles")
+endif()
+list(GET wbc_lines 0 first_wbc)
+string(JSON wbc_format GET "${first_wbc}" format)
+string(JSON wbc_nv GET "${first_wbc}" nv)
+if(NOT wbc_format STREQUAL "legqp-dense-qp-1" OR NOT wbc_nv EQUAL 30)
+  message(FATAL_ERROR "the WBC recording's first line is not a reduced-TSID dense QP: ${wbc_format}, nv ${wbc_nv}")
 endif()
 
 function(replay solver np warm)

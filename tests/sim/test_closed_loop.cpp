@@ -5,6 +5,8 @@
 #include <cstring>
 
 #include "alloc_counter.hpp"
+#include "io/dense_json.hpp"
+#include "legqp/solvers/dense/goldfarb_idnani.hpp"
 #include "legqp/sim/closed_loop.hpp"
 #include "test_paths.hpp"
 #include "walk_entries.hpp"
@@ -112,6 +114,55 @@ TEST(ClosedLoop, TheDefaultStandWeightsFollowAnAttitudeStepFasterThanTheAuthors)
   // RMS of a 20 degree step's transient: about 0.8 of the authors' (plan time constant 0.10 s against 0.18 s).
   EXPECT_LT(ours.tracking.pitch_deg, 0.95 * theirs.tracking.pitch_deg);
   EXPECT_NEAR(ours.mpc.back().x0[srbd_index::kPitch], 0.35, 0.03);
+}
+
+// Every WBC cycle's QP can be recorded (legqp-walk --record-wbc): written as dense QP JSON, read back to the
+// same problem, and solved again by Goldfarb-Idnani to the recorded solution.
+TEST(ClosedLoop, TheWbcQpsRecordAndSolveAgain) {
+  const Scenario sc = make_scenario("trot", {cmd(0.5), cmd(0.5, 0.2)});
+  sim::Go2Plant plant(model_path());
+  ASSERT_TRUE(plant.ok()) << plant.error();
+  auto ctl = make_controller<10>("ipm:speed_abs", 10, "reduced", *find_gait(sc.gait));
+  ASSERT_NE(ctl, nullptr);
+  std::vector<nlohmann::json> rec;
+  sim::ClosedLoopOptions opt;
+  opt.latency = {sim::LatencyModel::Kind::kNone, 0.0};
+  opt.on_wbc_cycle = [&](double t) {
+    nlohmann::json doc = ctl->wbc().last_qp_json();
+    doc["t"] = t;
+    rec.push_back(std::move(doc));
+  };
+  const sim::RunOutcome r = sim::run_scenario(plant, *ctl, sc, opt);
+  ASSERT_FALSE(r.fell);
+  ASSERT_EQ(rec.size(), r.wbc_us.size());
+  int checked = 0;
+  for (std::size_t i = 0; i < rec.size(); i += 50) {
+    SCOPED_TRACE(i);
+    legqp::io::DynamicDenseQp qp;
+    std::string err;
+    ASSERT_TRUE(legqp::io::load_dense_qp_json(rec[i], qp, err)) << err;
+    EXPECT_EQ(qp.nv(), 30);  // reduced TSID
+    // The document round-trips: written again, it is the same text.
+    nlohmann::json again = legqp::io::dense_qp_to_json(qp);
+    again["x"] = rec[i]["x"];
+    again["t"] = rec[i]["t"];
+    EXPECT_EQ(again.dump(), rec[i].dump());
+    legqp::GoldfarbIdnani<legqp::io::DynamicDenseQp> gi(qp.nv(), qp.neq(), qp.nin());
+    legqp::io::DynamicDenseSolution sol(qp.nv(), qp.neq(), qp.nin());
+    ASSERT_EQ(gi.solve(qp, sol).status, Status::kSolved);
+    double dx = 0.0;
+    for (int j = 0; j < qp.nv(); ++j) dx = std::max(dx, std::abs(sol.x[j] - rec[i]["x"][j].get<double>()));
+    EXPECT_LE(dx, 1e-8);
+    ++checked;
+  }
+  EXPECT_GE(checked, 10);
+  // A malformed document says why.
+  legqp::io::DynamicDenseQp qp;
+  std::string err;
+  nlohmann::json bad = rec.front();
+  bad["g"] = nlohmann::json::array();
+  EXPECT_FALSE(legqp::io::load_dense_qp_json(bad, qp, err));
+  EXPECT_NE(err.find("'g'"), std::string::npos) << err;
 }
 
 TEST(ClosedLoop, DenseFullCondensingTrotsInPlace) {

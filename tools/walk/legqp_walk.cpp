@@ -38,6 +38,7 @@ Runs the scenario in closed loop (MuJoCo Go2 at 1 kHz, WBC at 500 Hz, MPC at 100
   --latency L         none | measured (default) | scale:K | fixed:MS : when an MPC result reaches the WBC
   --log FILE.csv      one row per MPC cycle
   --record FILE.jsonl every MPC QP of the run, one per line (OCP JSON, x0 kept as data), for legqp-replay
+  --record-wbc FILE.jsonl  every WBC QP of the run, one per line (dense QP JSON with its solution x)
   --stand-weights W   MPC weights of the stand mode: 'paper' (the authors' 30 x 6, 1 x 6) or 12 comma-separated
                       numbers (roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy, vz); default legqp's
                       30 x 6, 0.3, 0.3, 1 x 4 (docs/walking.md, deviations)
@@ -54,7 +55,8 @@ Runs the scenario in closed loop (MuJoCo Go2 at 1 kHz, WBC at 500 Hz, MPC at 100
 }
 
 struct Args {
-  std::string scenario, mpc = "ipm:speed_abs", wbc = "reduced", wbc_solver = "goldfarb-idnani", log, model, record;
+  std::string scenario, mpc = "ipm:speed_abs", wbc = "reduced", wbc_solver = "goldfarb-idnani", log, model, record,
+              record_wbc;
   int horizon = 10, np = -1;
   sim::LatencyModel latency{};
   MpcWeights stand_weights = MpcWeights::stand_responsive(), move_weights = MpcWeights::move();
@@ -87,6 +89,8 @@ Args parse_args(int argc, char** argv) {
       a.log = args.value();
     } else if (args.is("--record")) {
       a.record = args.value();
+    } else if (args.is("--record-wbc")) {
+      a.record_wbc = args.value();
     } else if (args.is("--stand-weights") || args.is("--move-weights")) {
       const bool stand = args.is("--stand-weights");
       const std::string key = args.key();
@@ -215,6 +219,17 @@ int run(const Args& a, const Scenario& sc) {
       for (int i = 0; i < kSrbdNu; ++i) u.push_back(ctl.mpc().first_forces()[i]);
       doc["u0"] = std::move(u);
       record << doc.dump() << '\n';
+    };
+  }
+  std::ofstream record_wbc;
+  if (!a.record_wbc.empty()) {
+    record_wbc.open(a.record_wbc);
+    if (!record_wbc) fail("cannot write the WBC recording '" + a.record_wbc + "'", 1);
+    opt.on_wbc_cycle = [&](double t) {
+      nlohmann::json doc = ctl.wbc().last_qp_json();
+      doc["t"] = t;
+      doc["status"] = std::string(to_string(ctl.last_wbc_info().status));
+      record_wbc << doc.dump() << '\n';
     };
   }
   // Power on its own clock beside the run: RAPL (x86), else tegrastats (Jetson), else none (and why).

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "io/dense_json.hpp"
 #include "legqp/locomotion/controller.hpp"
 #include "legqp/mpc/convex_mpc.hpp"
 #include "legqp/qp/kkt.hpp"
@@ -96,6 +97,8 @@ class AnyWbc {
   using Output = WbcOutput<Go2>;
   virtual ~AnyWbc() = default;
   virtual const Output& step(const Input& in, WarmStart ws) noexcept = 0;
+  /// The QP of the last step (dense QP JSON, tools/io/dense_json.hpp) with its solution `x`: for recording.
+  [[nodiscard]] virtual nlohmann::json last_qp_json() const = 0;
 };
 
 /// \brief `AnyWbc` over one static type (`ReducedTsid<S>` or `FullTsid<S>`).
@@ -104,6 +107,11 @@ class WbcModel final : public AnyWbc {
  public:
   WbcModel(const WbcSettings& s, const typename Tsid::SolverSettings& solver) : tsid_(s, solver) {}
   const Output& step(const Input& in, WarmStart ws) noexcept override { return tsid_.step(in, ws); }
+  nlohmann::json last_qp_json() const override {
+    nlohmann::json doc = legqp::io::dense_qp_to_json(tsid_.qp());
+    doc["x"] = legqp::io::detail::vector_json(tsid_.solution().x);
+    return doc;
+  }
 
  private:
   Tsid tsid_;
@@ -117,6 +125,7 @@ class WbcHandle {
   using Output = AnyWbc::Output;
   explicit WbcHandle(std::unique_ptr<AnyWbc> p) : p_(std::move(p)) {}
   const Output& step(const Input& in, WarmStart ws) noexcept { return p_->step(in, ws); }
+  [[nodiscard]] nlohmann::json last_qp_json() const { return p_->last_qp_json(); }
 
  private:
   std::unique_ptr<AnyWbc> p_;

@@ -74,6 +74,8 @@ struct ClosedLoopOptions {
   std::function<void(double, double)> progress;
   /// Called after every MPC cycle, outside its timing (recording, say); may be empty.
   std::function<void(const MpcCycleRecord&)> on_mpc_cycle;
+  /// Called after every WBC cycle with its simulated time (e.g. to record the WBC's QP).
+  std::function<void(double)> on_wbc_cycle;
 };
 
 /// The controller's command of a scenario command.
@@ -185,6 +187,7 @@ RunOutcome run_scenario(Go2Plant& plant, Controller& ctl, const Scenario& sc, co
       out.wbc_wall_t.push_back(steady_now());
       out.wbc_us.push_back(ctl.last_wbc_us());
       out.wbc_iterations.push_back(ctl.last_wbc_info().iterations);
+      if (opt.on_wbc_cycle) opt.on_wbc_cycle(t);
     }
     if (n % track_every == 0) {
       const double yaw = euler_zyx(g.R)[2];
