@@ -346,8 +346,11 @@ class DenseIpm {
   }
 
   bool converged(double mu) const noexcept {
+    // speed_abs stops on mu as HPIPM does, and on stationarity too (as RiccatiIpm): shortened steps from a far
+    // warm start can reach a small mu away from stationarity.
     if (settings_.abs_form)
-      return mu <= settings_.tol_comp && res_eq_ <= settings_.tol_stat && res_ineq_ <= settings_.tol_stat;
+      return mu <= settings_.tol_comp && res_eq_ <= settings_.tol_stat && res_ineq_ <= settings_.tol_stat &&
+             res_stat_ <= settings_.tol_stat;
     return res_stat_ <= settings_.tol_stat && res_eq_ <= settings_.tol_eq && res_ineq_ <= settings_.tol_ineq &&
            res_comp_ <= settings_.tol_comp;
   }
