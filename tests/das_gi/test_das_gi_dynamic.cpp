@@ -81,10 +81,14 @@ TEST(DasGiFiles, GoldfarbIdnaniMarosPositiveDefinite) {
     if (!is_singular(name)) expect_reference<Gi>(std::string("data/maros/") + name + ".txt");
 }
 
-TEST(DasGiFiles, GoldfarbIdnaniSingularHessianIsNotConvexByDefault) {
+// A singular H is solved at the defaults (the automatic proximal term), and is eiquadprog's kNotConvex with it off.
+TEST(DasGiFiles, GoldfarbIdnaniSingularHessianSolvedByDefault) {
+  for (const char* name : kSingular) expect_reference<Gi>(std::string("data/maros/") + name + ".txt");
+  legqp::GoldfarbIdnaniSettings off;
+  off.auto_regularization = 0.0;
   for (const char* name : kSingular) {
     const auto f = read(std::string("data/maros/") + name + ".txt");
-    Gi gi(f.qp.nv(), f.qp.neq(), f.qp.nin());
+    Gi gi(f.qp.nv(), f.qp.neq(), f.qp.nin(), off);
     auto sol = DynSol::for_problem(f.qp);
     EXPECT_EQ(gi.solve(f.qp, sol).status, Status::kNotConvex) << name;
   }
@@ -268,11 +272,14 @@ TEST(DasGiStatus, UnboundedWithSingularHessian) {
   set.regularization = 1e-6;
   legqp::DualActiveSetSettings dset;
   dset.eps_prox_auto = 0.0;  // no automatic proximal term: a singular H cannot be factored
+  legqp::GoldfarbIdnaniSettings gset;
+  gset.auto_regularization = 0.0;  // eiquadprog's behaviour
   for (const auto& q : {qp, legqp::test::unbounded_qp()}) {
     EXPECT_EQ(status_of<Das>(q), Status::kDualInfeasible);
-    EXPECT_EQ(status_of<Gi>(q), Status::kNotConvex);  // GI needs H > 0 by default
+    EXPECT_EQ(status_of<Gi>(q), Status::kDualInfeasible);
     EXPECT_EQ(status_of<Gi>(q, set), Status::kDualInfeasible);
     EXPECT_EQ(status_of<Das>(q, dset), Status::kNotConvex);
+    EXPECT_EQ(status_of<Gi>(q, gset), Status::kNotConvex);
   }
 }
 
@@ -288,6 +295,11 @@ TEST(DasGiStatus, BoundedWithSingularHessianSolves) {
   ASSERT_EQ(das.solve(qp, sol).status, Status::kSolved);
   EXPECT_NEAR(sol.x[1], 3.0, 1e-8);
   expect_kkt(qp, sol, 1e-6);
+  Gi gi(2, 0, 1);
+  DynSol gsol(2, 0, 1);
+  ASSERT_EQ(gi.solve(qp, gsol).status, Status::kSolved);
+  EXPECT_NEAR(gsol.x[1], 3.0, 1e-6);
+  expect_kkt(qp, gsol, 1e-6);
 }
 
 TEST(DasGiStatus, IndefiniteHessianIsNotConvex) {

@@ -8,7 +8,8 @@
 /// J and R are updated by Givens rotations, never refactorised. Differences from eiquadprog: two-sided rows and
 /// bounds are one row with a side; fixed variables (lb == ub) are substituted out; equalities are added by
 /// rotations, then the point and multipliers follow in closed form; a previous active set can be reused (warm
-/// start); a positive `regularization` allows a singular H through a proximal-point outer loop.
+/// start); a singular (semidefinite) H is solved through a proximal-point outer loop (`auto_regularization`, or
+/// `regularization` to force it), an indefinite one is kNotConvex.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -35,9 +36,14 @@ struct GoldfarbIdnaniSettings {
   /// A row whose normal is this close to the span of the active normals (squared sine of the angle) is
   /// treated as linearly dependent. eiquadprog: |d_q| <= eps * ||R|| and z'z <= eps.
   double dependence_tol = 1e-12;
-  /// 0 (eiquadprog's behaviour, which needs H positive definite): a singular or indefinite H gives kNotConvex.
-  /// > 0: H + regularization * max(1, max H_ii) I in a proximal-point outer loop, so a semidefinite H is solved.
+  /// > 0: H + regularization * max(1, max H_ii) I in a proximal-point outer loop, always. 0: see
+  /// auto_regularization.
   double regularization = 0.0;
+  /// legqp, not eiquadprog: used when regularization == 0 and H is singular but not indefinite (DAQP's automatic
+  /// proximal term): the proximal loop runs with auto_regularization * max(1, max H_ii), so a convex QP with a
+  /// semidefinite H (an LP, a cost on a subset of the variables) is solved. <= 0: eiquadprog's behaviour, a
+  /// singular H gives kNotConvex. An indefinite H is kNotConvex either way.
+  double auto_regularization = 1e-6;
   double eta_prox = 1e-6;        ///< proximal loop stops when ||x_k+1 - x_k||_inf <= eta_prox max(1, ||x||_inf)
   double chol_sing_rel = 1e-12;  ///< Cholesky pivot below this * max(1, max H_ii) marks H singular
   /// H, A and C (and the fixed variables) are those of the previous solve: keep L^{-T} (eiquadprog's
@@ -54,8 +60,8 @@ struct GoldfarbIdnaniSettings {
 /// out negative are dropped before the usual iteration starts. `kPrimal` and `kNone` start cold (from the
 /// unconstrained minimiser on the equality manifold).
 ///
-/// Statuses: kPrimalInfeasible when no step length is finite (the dual is unbounded); kNotConvex when H is not
-/// positive definite and `regularization` is 0; kDualInfeasible only with regularization, when the proximal
+/// Statuses: kPrimalInfeasible when no step length is finite (the dual is unbounded); kNotConvex when H is
+/// indefinite, or singular with both regularisations off; kDualInfeasible in the proximal loop, when the
 /// iterates follow a verified recession direction.
 template <class Qp>
 class GoldfarbIdnani;
@@ -110,8 +116,13 @@ class GoldfarbIdnani<DenseQp<NV, NEQ, NIN>>
     const int n = red_.nf();
     double dmax = 1.0;
     for (int j = 0; j < n; ++j) dmax = std::max(dmax, std::abs(red_.H(j, j)));
-    const double shift = settings_.regularization > 0.0 ? settings_.regularization * dmax : 0.0;
-    const detail::DasChol c = detail::das_cholesky(red_.H, shift, n, settings_.chol_sing_rel, Rc_);
+    double shift = settings_.regularization > 0.0 ? settings_.regularization * dmax : 0.0;
+    detail::DasChol c = detail::das_cholesky(red_.H, shift, n, settings_.chol_sing_rel, Rc_);
+    if (c == detail::DasChol::kSingular && shift == 0.0 && settings_.auto_regularization > 0.0) {
+      shift = settings_.auto_regularization * dmax;
+      c = detail::das_cholesky(red_.H, shift, n, settings_.chol_sing_rel, Rc_);
+      ++info.factorizations;
+    }
     if (c != detail::DasChol::kOk) return Status::kNotConvex;
     for (int j = 0; j < n; ++j) {
       J0_.col(j).head(n).setZero();
