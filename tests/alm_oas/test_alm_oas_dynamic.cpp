@@ -120,13 +120,21 @@ TEST(OnlineActiveSet, MarosMeszarosMpcPreset) {
   }
 }
 
+// legqp's defaults regularise a singular H: every shared file (all convex) is solved.
+TEST(OnlineActiveSet, MarosMeszarosLegqpDefaultsSolveEveryConvexFile) {
+  for (const auto& name : legqp::test::maros_files()) {
+    SCOPED_TRACE(name);
+    solve_file<Oas>("data/maros/" + name + ".txt", OasSettings::defaults());
+  }
+}
+
 // qpOASES's default set does not regularise: a file is solved, or ends kNotConvex when its H is singular.
-TEST(OnlineActiveSet, MarosMeszarosDefaultSolvesOrSaysNotConvex) {
+TEST(OnlineActiveSet, MarosMeszarosQpoasesDefaultSolvesOrSaysNotConvex) {
   for (const auto& name : legqp::test::maros_files()) {
     SCOPED_TRACE(name);
     auto f = legqp::test::load_dense("data/maros/" + name + ".txt");
     const auto& qp = f.qp;
-    Oas solver(qp.nv(), qp.neq(), qp.nin(), OasSettings::defaults());
+    Oas solver(qp.nv(), qp.neq(), qp.nin(), OasSettings::qpoases_defaults());
     DynSol sol(qp.nv(), qp.neq(), qp.nin());
     const auto info = solver.solve(qp, sol);
     if (info.status == Status::kSolved) {
@@ -182,7 +190,9 @@ TEST(OnlineActiveSetStatus, UnboundedIsDualInfeasibleWithRegularisationNotConvex
   DynSol sol(3, 0, 1);
   legqp::OnlineActiveSet<Dyn> mpc(3, 0, 1, OasSettings::mpc());
   EXPECT_EQ(mpc.solve(qp, sol).status, Status::kDualInfeasible);
-  legqp::OnlineActiveSet<Dyn> plain(3, 0, 1, OasSettings::defaults());
+  legqp::OnlineActiveSet<Dyn> ours(3, 0, 1, OasSettings::defaults());
+  EXPECT_EQ(ours.solve(qp, sol).status, Status::kDualInfeasible);
+  legqp::OnlineActiveSet<Dyn> plain(3, 0, 1, OasSettings::qpoases_defaults());
   EXPECT_EQ(plain.solve(qp, sol).status, Status::kNotConvex);
 }
 
@@ -214,6 +224,11 @@ TEST(AlmOasStatus, InvalidInputAndLimits) {
   nc.ug.setConstant(kInf);
   EXPECT_EQ(oas.solve(nc, sol).status, Status::kNotConvex);
   EXPECT_EQ(alm.solve(nc, sol).status, Status::kNotConvex);
+  // Regularisation (the defaults above, the MPC preset) is for zero curvature; negative curvature stays kNotConvex.
+  legqp::OnlineActiveSet<Qp> oas_mpc(4, 1, 2, OasSettings::mpc());
+  EXPECT_EQ(oas_mpc.solve(nc, sol).status, Status::kNotConvex);
+  legqp::OnlineActiveSet<Qp> oas_q(4, 1, 2, OasSettings::qpoases_defaults());
+  EXPECT_EQ(oas_q.solve(nc, sol).status, Status::kNotConvex);
   // Limits.
   legqp::ProxAlmSettings s1;
   s1.max_iter = 1;

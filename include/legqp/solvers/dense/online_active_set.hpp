@@ -24,9 +24,10 @@
 /// Linear dependence: a blocking constraint that depends on W is exchanged with the active constraint whose
 /// multiplier reaches zero first (qpOASES's ensureLI); when none can leave, the constraints admit no point on the
 /// homotopy line and the solve ends `kPrimalInfeasible`.
-/// Semidefinite H: with `enable_regularisation` (on in the MPC preset, as qpOASES) a zero curvature on the null space
-/// switches to H + eps_reg I, eps_reg = eps_regularisation * |H|_F, followed by `num_regularisation_steps` proximal
-/// re-solves that remove the bias; without it the solve ends `kNotConvex`.
+/// Semidefinite H: with `enable_regularisation` (on by default and in the MPC preset; qpOASES has it off by default)
+/// a zero curvature on the null space switches to H + eps_reg I, eps_reg = eps_regularisation * |H|_F, followed by
+/// `num_regularisation_steps` proximal re-solves that remove the bias; without it (`qpoases_defaults()`) the solve
+/// ends `kNotConvex` on a convex problem with a singular H.
 /// Unbounded problems: infinite bound sides are replaced by far bounds (+-1e6, grown x1e3 while active,
 /// `enable_far_bounds`); a far bound still active at `max_far_bounds` gives `kDualInfeasible`.
 /// Degenerate points: ramping of the cold-start auxiliary QP (`enable_ramping`), and a restart from a ramped auxiliary
@@ -72,9 +73,11 @@ struct OnlineActiveSetSettings {
   double initial_far_bounds = 1e6;        ///< (qpOASES initialFarBounds 1e6)
   double grow_far_bounds = 1e3;           ///< (qpOASES growFarBounds 1e3)
   double max_far_bounds = 1e12;           ///< far bound at which an active one means unbounded (legqp; see file doc)
-  bool enable_regularisation = false;     ///< regularise a semidefinite H (qpOASES FALSE; MPC TRUE)
+  /// Regularise a semidefinite H (legqp TRUE, so that a convex problem is solved at the defaults; qpOASES FALSE;
+  /// MPC TRUE).
+  bool enable_regularisation = true;
   double eps_regularisation = 1e3 * kEps; ///< (qpOASES epsRegularisation 1e3 EPS)
-  int num_regularisation_steps = 0;       ///< proximal re-solves after regularising (qpOASES 0; MPC 1)
+  int num_regularisation_steps = 1;       ///< proximal re-solves after regularising (legqp 1; qpOASES 0; MPC 1)
   int enable_drift_correction = 1;        ///< recompute x, multipliers every k changes, 0 = never (qpOASES 1; MPC 0)
   int enable_cholesky_refactorisation = 0;  ///< refactorise Z'HZ every k changes, 0 = never (qpOASES 0)
   InitialStatus initial_status_bounds = InitialStatus::kLower;  ///< (qpOASES ST_LOWER; MPC ST_INACTIVE)
@@ -83,8 +86,16 @@ struct OnlineActiveSetSettings {
 
   static constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-  /// qpOASES's default option set.
+  /// legqp's defaults: qpOASES's default option set with its regularisation of a semidefinite H switched on (one
+  /// proximal re-solve), so that convex problems are not refused as `kNotConvex`.
   static OnlineActiveSetSettings defaults() noexcept { return {}; }
+  /// qpOASES's default option set exactly (no regularisation: a singular H ends `kNotConvex`).
+  static OnlineActiveSetSettings qpoases_defaults() noexcept {
+    OnlineActiveSetSettings s;
+    s.enable_regularisation = false;
+    s.num_regularisation_steps = 0;
+    return s;
+  }
   /// qpOASES's MPC option set (setToMPC = setToFast): ramping off, regularisation on, drift correction and
   /// refinement off, looser termination, bounds start inactive. (Flipping bounds and NZC tests, which it switches
   /// off, are not implemented here.)
@@ -348,7 +359,7 @@ class OnlineActiveSet {
       double d = R_(j, j);
       if (j > 0) d -= R_.col(j).head(j).squaredNorm();
       if (!(d > tol)) {
-        if (eps_reg_ == 0.0) return false;
+        if (eps_reg_ == 0.0 || negative_curvature(d)) return false;
         d = std::max(d, eps_reg_);  // regularised: the pivot is eps_reg in exact arithmetic
       }
       d = std::sqrt(d);
@@ -363,6 +374,10 @@ class OnlineActiveSet {
     }
     if (info_) ++info_->factorizations;
     return true;
+  }
+  // A pivot of Z'HZ this far below zero is negative curvature, which regularisation must not hide.
+  [[nodiscard]] bool negative_curvature(double d) const noexcept {
+    return d < -settings_.eps_nzc_tests * std::max(1.0, hnorm_);
   }
   [[nodiscard]] double curvature_tol() const noexcept {
     return eps_reg_ > 0.0 ? 0.5 * eps_reg_ : settings_.eps_nzc_tests * std::max(1.0, hnorm_);
@@ -451,7 +466,8 @@ class OnlineActiveSet {
     R_.col(nz).head(nz) = u_.head(nz);
     R_.row(nz).head(nz).setZero();
     if (!(d > curvature_tol())) {
-      if (!settings_.enable_regularisation) return false;
+      // Negative curvature is not regularised away: the problem is not convex.
+      if (!settings_.enable_regularisation || negative_curvature(d)) return false;
       if (eps_reg_ == 0.0) {
         switch_to_regularised();
         return factor_projected_hessian();
@@ -490,7 +506,8 @@ class OnlineActiveSet {
     if (!factor_projected_hessian()) {
       if (!settings_.enable_regularisation) return Status::kNotConvex;
       eps_reg_ = settings_.eps_regularisation * std::max(hnorm_, 1.0);
-      if (!factor_projected_hessian()) return Status::kNumericalFailure;
+      // H + eps I still not positive definite on the null space: negative curvature, not a numerical accident.
+      if (!factor_projected_hessian()) return Status::kNotConvex;
     }
     return Status::kSolved;
   }
