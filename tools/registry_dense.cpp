@@ -38,9 +38,10 @@ void add_dense_solvers(std::vector<SolverEntry>& out) {
   out.push_back(dense_solver_entry<DualActiveSet, c>("dual-active-set", "dual active set (DAQP-class), DAQP defaults",
                                                      DualActiveSetSettings{}));
   out.push_back(dense_solver_entry<GoldfarbIdnani, c>(
-      "goldfarb-idnani", "Goldfarb-Idnani dual method (eiquadprog-class), eiquadprog defaults", GoldfarbIdnaniSettings{}));
+      "goldfarb-idnani", "Goldfarb-Idnani dual method (eiquadprog-class), eiquadprog defaults, a singular H regularised",
+      GoldfarbIdnaniSettings{}));
   out.push_back(dense_solver_entry<OnlineActiveSet, c>(
-      "online-active-set", "parametric online active set (qpOASES-class), qpOASES defaults",
+      "online-active-set", "parametric online active set (qpOASES-class), qpOASES defaults with regularisation on",
       OnlineActiveSetSettings::defaults()));
   out.push_back(dense_solver_entry<OnlineActiveSet, c>("online-active-set:mpc",
                                                        "parametric online active set, qpOASES's MPC option set",
