@@ -210,7 +210,33 @@ def replay_table(folder):
     return L
 
 
-def findings(recs, peaks, wbc):
+def isolated_np_lines(results):
+    """Finding 1 on scripts/bench's condensing table (condensing.csv): median time against Np per IPM mode."""
+    path = os.path.join(results, "condensing.csv")
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        rows = [r for r in csv.DictReader(f) if r["status"] == "solved"]
+    lines = []
+    for mode in sorted({r["mode"] for r in rows}):
+        for n in sorted({int(r["N"]) for r in rows}):
+            pts = {int(r["Np"]): float(r["median_us"]) for r in rows if r["mode"] == mode and int(r["N"]) == n
+                   and int(r["Np"]) > 0}
+            if len(pts) < 3:
+                continue
+            xs = sorted(pts)
+            ys = [pts[x] for x in xs]
+            mono = all(a >= b for a, b in zip(ys, ys[1:]))
+            lo = [y for x, y in zip(xs, ys) if x < n / 2]
+            hi = [y for x, y in zip(xs, ys) if x >= n / 2]
+            ratio = (max(lo) / min(hi)) if lo and hi else float("nan")
+            lines.append(f"ipm:{mode} N={n}: " + ", ".join(f"Np={x}: {y:.0f} us" for x, y in zip(xs, ys)) +
+                         f" ({'falls monotonically with Np' if mono else 'not monotonic'}; slowest level below N/2 "
+                         f"is {ratio:.1f}x the fastest at or above it)")
+    return lines
+
+
+def findings(recs, peaks, wbc, isolated=None):
     """Each of the paper's statements beside what this sweep measured: confirmed, refuted, or not testable here."""
     out = []
     ok = [r for r in recs if is_trot(r) and not r.get("fell") and mean_mpc_us(r)]
@@ -237,8 +263,13 @@ def findings(recs, peaks, wbc):
                 lines.append(f"{name} N={n}: " + ", ".join(f"Np={x}: {y:.0f} us" for x, y in zip(xs, ys)) +
                              f" ({'falls monotonically with Np' if mono else 'not monotonic'}; slowest level below "
                              f"N/2 is {ratio:.1f}x the fastest at or above it)")
+    if not lines and isolated:
+        lines = isolated_np_lines(isolated)
+        if lines:
+            lines[0] = "on the isolated condensing table (one reference QP per horizon, cold, condense + solve + " \
+                       "expand), since this sweep ran no solver at three or more levels: " + lines[0]
     out.append("1. *Solve time rises as Np falls, steeply below N/2.* " +
-               ("Measured: " + "; ".join(lines) + "." if lines else
+               ("Measured " + "; ".join(lines) + "." if lines else
                 "Not testable on this sweep: no solver was run at three or more stage-wise levels (scripts/sweep "
                 "--full runs them)."))
     # 2. Fastest solver per horizon.
@@ -363,7 +394,7 @@ def main():
                  + " | ".join(f"{t.get(k, float('nan')):.3f}" for k in ("vx", "vy", "wz", "z", "roll_deg", "pitch_deg"))
                  + " |")
     L += replay_table(folder)
-    L += ["", "## The paper's findings, on these data", ""] + findings(recs, peaks, wbc)
+    L += ["", "## The paper's findings, on these data", ""] + findings(recs, peaks, wbc, isolated)
     if isolated:
         L += isolated_section(isolated)
     with open(os.path.join(out, "index.md"), "w") as f:
