@@ -233,11 +233,14 @@ std::string sci(double v) {
   return buf;
 }
 
-std::string start_of(const Row& r) { return r.options.warm ? "warm" : "cold"; }
+// "cold*": a cold solve of the perturbed problem that the warm row beside it solves, so that warm and cold are
+// compared on the same problem.
+std::string start_of(const Row& r) { return r.options.warm ? "warm" : (r.options.perturb_cold ? "cold*" : "cold"); }
 
 std::string np_of(const Row& r) { return r.result.N > 0 ? std::to_string(r.result.np) : "dense"; }
 
 std::string reference_of(const Row& r) {
+  if (r.options.perturb_cold) return "";  // no peer was timed cold on the perturbed problem
   return std::string(legqp::bench::reference_for(r.solver, r.max_iter, r.N, r.options.warm));
 }
 
@@ -437,7 +440,22 @@ int main(int argc, char** argv) {
             row->options.warm = warm;
             row->options.np = np;
             row->options.max_iter = max_iter;
+            // Beside each warm row, the cold solve of its perturbed problem (start "cold*").
+            std::unique_ptr<Row> cold_perturbed;
+            if (warm) {
+              cold_perturbed = std::make_unique<Row>();
+              cold_perturbed->solver = row->solver;
+              cold_perturbed->mode = row->mode;
+              cold_perturbed->problem = row->problem;
+              cold_perturbed->N = row->N;
+              cold_perturbed->dense = row->dense;
+              cold_perturbed->max_iter = row->max_iter;
+              cold_perturbed->options = row->options;
+              cold_perturbed->options.warm = false;
+              cold_perturbed->options.perturb_cold = true;
+            }
             add_prepared(entry, p, std::move(row), rows);
+            if (cold_perturbed) add_prepared(entry, p, std::move(cold_perturbed), rows);
           }
     }
   }

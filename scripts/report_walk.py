@@ -309,8 +309,9 @@ def findings(recs, peaks, wbc, isolated=None):
 def isolated_section(results):
     """The isolated-QP results of scripts/bench (legqp_bench_ocp, legqp_bench_wbc), as tables."""
     L = ["", "## Isolated QPs (scripts/bench)", "",
-         f"From `{results}`: each solver entry on the shared reference MPC problems, cold and warm (the warm rows "
-         "re-solve the same QP from its cold solution, which flatters warm starts against the loop's replay above), "
+         f"From `{results}`: each solver entry on the shared reference MPC problems, cold, warm (the QP with its "
+         "dynamics offset or gradient perturbed by 1 %, from the unperturbed solution) and cold* (that perturbed QP "
+         "solved cold), "
          "and the WBC QP per cycle on recorded states. Medians over the timed solves.", ""]
     ref = os.path.join(results, "reference.csv")
     if os.path.exists(ref):

@@ -113,8 +113,8 @@ class PartialPrepared final : public CondensedRun<N> {
     if (this->warm_) {
       this->warm_from_ = solver_->solve(*cqp_, *csol_, WarmStart::kNone).status;
       start_ = std::make_unique<typename S::Solution>(*csol_);
-      this->perturb(o.warm_perturb);
     }
+    if (this->warm_ || o.perturb_cold) this->perturb(o.warm_perturb);
   }
   void reset() noexcept override {
     this->times_.reserve();
@@ -169,8 +169,8 @@ class FullPrepared final : public CondensedRun<N> {
     if (this->warm_) {
       this->warm_from_ = solver_->solve(dqp_, dsol_, WarmStart::kNone).status;
       start_ = dsol_;
-      this->perturb(o.warm_perturb);
     }
+    if (this->warm_ || o.perturb_cold) this->perturb(o.warm_perturb);
   }
   void reset() noexcept override {
     this->times_.reserve();

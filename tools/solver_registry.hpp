@@ -39,6 +39,8 @@ namespace legqp::tools {
 struct RunOptions {
   bool warm = false;          ///< time warm-started solves of a perturbed problem (see `PreparedSolve`)
   double warm_perturb = 1e-2; ///< relative perturbation of the warm problem (0 = re-solve the same problem)
+  /// Cold solves of the perturbed problem (the one a warm run solves): the cold row beside a warm one.
+  bool perturb_cold = false;
   int np = -1;                ///< condensing blocks for OCP problems: -1 or N sparse, 1..N-1 partial, 0 full
   double tol = 0.0;           ///< > 0: the solver's tolerances (all of them) set to this
   int max_iter = 0;           ///< > 0: the solver's iteration limit
@@ -137,6 +139,8 @@ class OcpPrepared final : public PreparedSolve {
       const SolveInfo first = solver_->solve(*original_, *sol_, WarmStart::kNone);
       warm_from_ = first.status;
       start_ = std::make_unique<typename S::Solution>(*sol_);
+    }
+    if (warm_ || o.perturb_cold) {
       auto perturbed = std::make_unique<Qp>(*original_);
       perturb_relative(perturbed->template stage<0>().b, o.warm_perturb);
       perturbed_ = std::move(perturbed);
@@ -187,8 +191,8 @@ class DensePrepared final : public PreparedSolve {
     if (warm_) {
       warm_from_ = solver_->solve(target_, sol_, WarmStart::kNone).status;
       start_ = sol_;
-      perturb_relative(target_.g, o.warm_perturb);
     }
+    if (warm_ || o.perturb_cold) perturb_relative(target_.g, o.warm_perturb);
   }
   void reset() noexcept override {
     if (warm_) sol_ = start_;  // same sizes: Eigen copies without allocating

@@ -133,6 +133,38 @@ void check_horizon() {
 TEST(ToolsCondensing, EveryCompiledLevelAtN10ReachesHpipmObjective) { check_horizon<10>(); }
 TEST(ToolsCondensing, EveryCompiledLevelAtN20ReachesHpipmObjective) { check_horizon<20>(); }
 
+// The cold row of the perturbed problem (RunOptions::perturb_cold, the benchmark's "cold*"): a cold solve of the
+// very problem a warm run solves, sparse, partially condensed, fully condensed and from a dense file; it reaches the
+// warm run's objective, and not the unperturbed one's.
+TEST(ToolsCondensing, ColdSolveOfThePerturbedProblemMatchesTheWarmRun) {
+  const auto p = load(10);
+  tools::ProblemInstance d;
+  std::string err;
+  ASSERT_TRUE(tools::load_dense_instance(legqp::test::shared_path("data/dense/QUADMPC_N10.txt"), d, err)) << err;
+  struct Case {
+    const char* solver;
+    const tools::ProblemInstance* problem;
+    int np;
+  };
+  for (const Case& c : {Case{"ipm:balance", &p, -1}, Case{"ipm:balance", &p, 3}, Case{"dual-active-set", &p, 0},
+                        Case{"dual-active-set", &d, -1}}) {
+    SCOPED_TRACE(testing::Message() << c.solver << " np " << c.np);
+    tools::RunOptions o;
+    o.np = c.np;
+    const tools::RunResult plain = run_once(c.solver, *c.problem, o);
+    o.warm = true;
+    const tools::RunResult warm = run_once(c.solver, *c.problem, o);
+    o.warm = false;
+    o.perturb_cold = true;
+    const tools::RunResult cold_perturbed = run_once(c.solver, *c.problem, o);
+    ASSERT_EQ(plain.status, Status::kSolved);
+    ASSERT_EQ(warm.status, Status::kSolved);
+    ASSERT_EQ(cold_perturbed.status, Status::kSolved);
+    EXPECT_NEAR(cold_perturbed.objective, warm.objective, 1e-7 * std::abs(warm.objective));
+    EXPECT_GT(std::abs(cold_perturbed.objective - plain.objective), 1e-6 * std::abs(plain.objective));
+  }
+}
+
 TEST(ToolsCondensing, AdmmTakesOcpFilesAtEveryStructureAndDenseFiles) {
   const tools::SolverEntry* e = tools::find_solver("admm");
   ASSERT_NE(e, nullptr);
