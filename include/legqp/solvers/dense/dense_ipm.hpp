@@ -350,7 +350,7 @@ class DenseIpm {
     // warm start can reach a small mu away from stationarity.
     if (settings_.abs_form)
       return mu <= settings_.tol_comp && res_eq_ <= settings_.tol_stat && res_ineq_ <= settings_.tol_stat &&
-             res_stat_ <= settings_.tol_stat;
+             res_stat_ <= settings_.tol_stat && res_comp_ <= settings_.tol_comp;
     return res_stat_ <= settings_.tol_stat && res_eq_ <= settings_.tol_eq && res_ineq_ <= settings_.tol_ineq &&
            res_comp_ <= settings_.tol_comp;
   }
