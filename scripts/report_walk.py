@@ -210,6 +210,20 @@ def replay_table(folder):
     return L
 
 
+def np_trend_line(name, n, pts):
+    """Finding 1 for one solver and horizon: its time at each level {Np: us}, whether it falls as Np grows, and how
+    much slower the slowest level below N/2 is than the fastest at or above it."""
+    xs = sorted(pts)
+    ys = [pts[x] for x in xs]
+    mono = all(a >= b for a, b in zip(ys, ys[1:]))
+    lo = [y for x, y in zip(xs, ys) if x < n / 2]
+    hi = [y for x, y in zip(xs, ys) if x >= n / 2]
+    ratio = (max(lo) / min(hi)) if lo and hi else float("nan")
+    return (f"{name} N={n}: " + ", ".join(f"Np={x}: {y:.0f} us" for x, y in zip(xs, ys)) +
+            f" ({'falls monotonically with Np' if mono else 'not monotonic'}; slowest level below N/2 is "
+            f"{ratio:.1f}x the fastest at or above it)")
+
+
 def isolated_np_lines(results):
     """Finding 1 on scripts/bench's condensing table (condensing.csv): median time against Np per IPM mode."""
     path = os.path.join(results, "condensing.csv")
@@ -224,15 +238,7 @@ def isolated_np_lines(results):
                    and int(r["Np"]) > 0}
             if len(pts) < 3:
                 continue
-            xs = sorted(pts)
-            ys = [pts[x] for x in xs]
-            mono = all(a >= b for a, b in zip(ys, ys[1:]))
-            lo = [y for x, y in zip(xs, ys) if x < n / 2]
-            hi = [y for x, y in zip(xs, ys) if x >= n / 2]
-            ratio = (max(lo) / min(hi)) if lo and hi else float("nan")
-            lines.append(f"ipm:{mode} N={n}: " + ", ".join(f"Np={x}: {y:.0f} us" for x, y in zip(xs, ys)) +
-                         f" ({'falls monotonically with Np' if mono else 'not monotonic'}; slowest level below N/2 "
-                         f"is {ratio:.1f}x the fastest at or above it)")
+            lines.append(np_trend_line(f"ipm:{mode}", n, pts))
     return lines
 
 
@@ -254,15 +260,7 @@ def findings(recs, peaks, wbc, isolated=None):
                 if r["mpc"] == name and r["horizon"] == n and r["np"] > 0:
                     pts.setdefault(r["np"], []).append(mean_mpc_us(r))
             if len(pts) >= 3:
-                xs = sorted(pts)
-                ys = [statistics.mean(pts[x]) for x in xs]
-                mono = all(a >= b for a, b in zip(ys, ys[1:]))
-                lo = [y for x, y in zip(xs, ys) if x < n / 2]
-                hi = [y for x, y in zip(xs, ys) if x >= n / 2]
-                ratio = (max(lo) / min(hi)) if lo and hi else float("nan")
-                lines.append(f"{name} N={n}: " + ", ".join(f"Np={x}: {y:.0f} us" for x, y in zip(xs, ys)) +
-                             f" ({'falls monotonically with Np' if mono else 'not monotonic'}; slowest level below "
-                             f"N/2 is {ratio:.1f}x the fastest at or above it)")
+                lines.append(np_trend_line(name, n, {x: statistics.mean(v) for x, v in pts.items()}))
     if not lines and isolated:
         lines = isolated_np_lines(isolated)
         if lines:
