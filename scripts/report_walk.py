@@ -192,19 +192,22 @@ def replay_table(folder):
          "Recorded by the paper's default configuration (sparse `ipm:speed_abs`, latency none). Times are condense "
          "+ solve + expand per QP; `warm` sequence starts each solve from the previous one's solution. `QPs` counts "
          "the QPs replayed, after `skip` recorded ones (scripts/bench replays a window of the recording).", "",
-         "| MPC | N | Np | start | skip | QPs | failures | median us | p90 us | max us | mean iterations | "
-         "largest KKT | warm / cold median |",
-         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+         "`inaccurate` counts the QPs whose solver passed its own exit test but not the KKT contract (KKT residual "
+         "of the original problem above the solver's tolerance, 1e-6 at the defaults: docs/status.md); they are "
+         "applied, not failures. `largest KKT` is over the `solved` ones.", "",
+         "| MPC | N | Np | start | skip | QPs | failures | inaccurate | median us | p90 us | max us | "
+         "mean iterations | largest KKT | warm / cold median |",
+         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     cold = {(r["mpc"], r["horizon"], r["np"]): r for r in rows if r.get("warm") == "cold" and "error" not in r}
     for r in sorted(rows, key=lambda r: (r["horizon"], r["mpc"], -r["np"], r.get("warm") != "cold")):
         if "error" in r:
             L.append(f"| {r['mpc']} | {r['horizon']} | {r['np']} | {r['warm']} | | error: {r['error'][:80]} |"
-                     " | | | | | | |")
+                     " | | | | | | | |")
             continue
         c = cold.get((r["mpc"], r["horizon"], r["np"]))
         ratio = f"{r['median_us'] / c['median_us']:.2f}" if r["warm"] == "sequence" and c and c["median_us"] else ""
         L.append(f"| {r['mpc']} | {r['horizon']} | {r['np']} | {r['warm']} | {r.get('skip', 0)} | {r['problems']} | "
-                 f"{r['failures']} | "
+                 f"{r['failures']} | {r.get('inaccurate', '')} | "
                  f"{r['median_us']:.0f} | {r['p90_us']:.0f} | {r['max_us']:.0f} | {r['iterations_mean']:.2f} | "
                  f"{r['max_kkt']:.1e} | {ratio} |")
     return L

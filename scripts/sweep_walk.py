@@ -76,7 +76,7 @@ CSV_FIELDS = ["id", "scenario", "mpc", "horizon", "np", "wbc", "wbc_solver", "la
               "fall_time", "fall_reason", "sim_s", "wall_s", "rtf", "mpc_solves", "mpc_failures", "mpc_mean_us",
               "mpc_median_us", "mpc_p90_us", "mpc_max_us", "mpc_over_10ms", "wbc_mean_us", "wbc_median_us",
               "wbc_failures", "track_vx", "track_vy", "track_wz", "track_z", "track_roll_deg", "track_pitch_deg",
-              "power_w", "sfpw_mean", "power_reason", "log"]
+              "power_w", "sfpw_mean", "power_reason", "log", "mpc_inaccurate", "wbc_inaccurate"]
 
 
 def flat(rec):
@@ -89,9 +89,11 @@ def flat(rec):
         "attempts": rec["attempts"], "fell": rec.get("fell"), "fall_time": rec.get("fall_time"),
         "fall_reason": rec.get("fall_reason"), "sim_s": rec.get("sim_s"), "wall_s": rec.get("wall_s"),
         "rtf": rec.get("rtf"), "mpc_solves": m.get("solves"), "mpc_failures": m.get("failures"),
+        "mpc_inaccurate": m.get("inaccurate"),
         "mpc_mean_us": m.get("mean_us"), "mpc_median_us": m.get("median_us"), "mpc_p90_us": m.get("p90_us"),
         "mpc_max_us": m.get("max_us"), "mpc_over_10ms": m.get("over_10ms"), "wbc_mean_us": w.get("mean_us"),
-        "wbc_median_us": w.get("median_us"), "wbc_failures": w.get("failures"), "track_vx": t.get("vx"),
+        "wbc_median_us": w.get("median_us"), "wbc_failures": w.get("failures"),
+        "wbc_inaccurate": w.get("inaccurate"), "track_vx": t.get("vx"),
         "track_vy": t.get("vy"), "track_wz": t.get("wz"), "track_z": t.get("z"),
         "track_roll_deg": t.get("roll_deg"), "track_pitch_deg": t.get("pitch_deg"),
         "power_w": p.get("mean_w"), "sfpw_mean": s.get("mean"), "power_reason": rec.get("power_reason"),

@@ -59,10 +59,13 @@ class CondensedRun : public PreparedSolve {
   using Qp = FileOcpQp<N>;
 
   void evaluate(const SolveInfo& info, RunResult& out) const override {
-    out.status = info.status;
     out.iterations = info.iterations;
     out.objective = legqp::objective(*target_, *sol_);
     out.kkt = legqp::kkt_residual(*target_, *sol_);
+    // The status contract on the original problem, as ConvexMpc applies it.
+    SolveInfo judged = info;
+    apply_contract(judged, out.kkt, tol_);
+    out.status = judged.status;
     out.N = N;
     out.np = np_;
     out.warm_start_from = warm_from_;
@@ -89,6 +92,7 @@ class CondensedRun : public PreparedSolve {
   int np_;
   bool warm_;
   Status warm_from_ = Status::kNotRun;
+  KktTolerance tol_;  // the solver's kkt_tolerance(), set by the derived constructor
   PartTimes times_;
 };
 
@@ -110,6 +114,7 @@ class PartialPrepared final : public CondensedRun<N> {
         solver_(std::make_unique<S>(settings)),
         csol_(std::make_unique<typename S::Solution>()) {
     cond_->condense(*this->original_, *cqp_);  // matrices once; vectors again in every timed solve
+    this->tol_ = solver_->kkt_tolerance();
     if (this->warm_) {
       this->warm_from_ = solver_->solve(*cqp_, *csol_, WarmStart::kNone).status;
       start_ = std::make_unique<typename S::Solution>(*csol_);
@@ -162,6 +167,7 @@ class FullPrepared final : public CondensedRun<N> {
         dsol_(dqp_.nv(), dqp_.neq(), dqp_.nin()),
         start_(dsol_) {
     cond_->condense(*this->original_, *fqp_);
+    this->tol_ = solver_->kkt_tolerance();
     dqp_.H = fqp_->H;
     dqp_.A = fqp_->A;
     dqp_.C = fqp_->C;

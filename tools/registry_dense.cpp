@@ -13,23 +13,24 @@
 namespace legqp::tools {
 
 template <>
-struct OptionFields<DualActiveSetSettings> {  // --tol: DAQP's primal tolerance
-  static constexpr std::array tol{&DualActiveSetSettings::primal_tol};
+struct OptionFields<DualActiveSetSettings> {  // --tol: DAQP's primal tolerance and the contract's
+  static constexpr std::array tol{&DualActiveSetSettings::primal_tol, &DualActiveSetSettings::kkt_tol};
   static constexpr auto max_iter = &DualActiveSetSettings::iter_limit;
 };
 template <>
-struct OptionFields<GoldfarbIdnaniSettings> {  // --tol: accepted row violation
-  static constexpr std::array tol{&GoldfarbIdnaniSettings::feas_tol};
+struct OptionFields<GoldfarbIdnaniSettings> {  // --tol: accepted row violation and the contract's
+  static constexpr std::array tol{&GoldfarbIdnaniSettings::feas_tol, &GoldfarbIdnaniSettings::kkt_tol};
   static constexpr auto max_iter = &GoldfarbIdnaniSettings::max_iter;
 };
 template <>
-struct OptionFields<OnlineActiveSetSettings> {  // --tol: qpOASES boundTolerance; --max-iter: nWSR
-  static constexpr std::array tol{&OnlineActiveSetSettings::bound_tolerance};
+struct OptionFields<OnlineActiveSetSettings> {  // --tol: qpOASES boundTolerance, the contract's; --max-iter: nWSR
+  static constexpr std::array tol{&OnlineActiveSetSettings::bound_tolerance,
+                                  &OnlineActiveSetSettings::kkt_tol};
   static constexpr auto max_iter = &OnlineActiveSetSettings::max_iter;
 };
 template <>
-struct OptionFields<ProxAlmSettings> {  // --tol: ProxQP's eps_abs
-  static constexpr std::array tol{&ProxAlmSettings::eps_abs};
+struct OptionFields<ProxAlmSettings> {  // --tol: ProxQP's eps_abs and the contract's
+  static constexpr std::array tol{&ProxAlmSettings::eps_abs, &ProxAlmSettings::kkt_tol};
   static constexpr auto max_iter = &ProxAlmSettings::max_iter;
 };
 

@@ -19,8 +19,8 @@ struct OptionFields<IpmSettings> {  // --tol: all four of HPIPM's residual toler
 };
 
 template <>
-struct OptionFields<AdmmSettings> {  // --tol: OSQP's eps_abs and eps_rel
-  static constexpr std::array tol{&AdmmSettings::eps_abs, &AdmmSettings::eps_rel};
+struct OptionFields<AdmmSettings> {  // --tol: OSQP's eps_abs and eps_rel, and the contract's
+  static constexpr std::array tol{&AdmmSettings::eps_abs, &AdmmSettings::eps_rel, &AdmmSettings::kkt_tol};
   static constexpr auto max_iter = &AdmmSettings::max_iter;
   static constexpr auto polish = &AdmmSettings::polish;
 };

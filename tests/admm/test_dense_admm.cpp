@@ -62,7 +62,7 @@ TEST(DenseAdmmMpc, CondensedReferenceProblems) {
     DenseAdmm<DynQp> solver(f.qp.nv(), f.qp.neq(), f.qp.nin());
     auto sol = DynSol::for_problem(f.qp);
     auto info = solver.solve(f.qp, sol);
-    ASSERT_EQ(info.status, Status::kSolved) << c.file;
+    ASSERT_TRUE(info.usable()) << c.file;
     EXPECT_NEAR(legqp::objective(f.qp, sol.x) + f.constant, c.obj, 1e-3 * std::abs(c.obj)) << c.file;
     solver.settings().eps_abs = solver.settings().eps_rel = 1e-6;
     solver.settings().polish = true;
@@ -172,7 +172,7 @@ TEST(DenseAdmmCache, FactorisationReusedAndWarmStartHelps) {
   DenseAdmm<Fixed> solver(12, 2, 6, s);
   legqp::DenseSolution<12, 2, 6> sol;
   auto info = solver.solve(qp, sol);
-  ASSERT_EQ(info.status, Status::kSolved);
+  ASSERT_TRUE(info.usable());
   EXPECT_EQ(info.factorizations, 1);
   qp.g *= 1.02;
   info = solver.solve(qp, sol, legqp::WarmStart::kPrimalDual);
@@ -184,14 +184,14 @@ TEST(DenseAdmmCache, FactorisationReusedAndWarmStartHelps) {
   // Warm-started sequence against cold starts, default settings.
   DenseAdmm<Fixed> warm(12, 2, 6), cold(12, 2, 6);
   legqp::DenseSolution<12, 2, 6> sw, sc;
-  ASSERT_EQ(warm.solve(qp, sw).status, Status::kSolved);
+  ASSERT_TRUE(warm.solve(qp, sw).usable());
   const auto g0 = qp.g;
   int it_w = 0, it_c = 0;
   for (int i = 1; i <= 6; ++i) {
     qp.g = g0 * (1.0 + 0.01 * i);
     const auto iw = warm.solve(qp, sw, legqp::WarmStart::kPrimalDual);
     const auto ic = cold.solve(qp, sc);
-    ASSERT_TRUE(iw.ok() && ic.ok());
+    ASSERT_TRUE(iw.usable() && ic.usable());
     it_w += iw.iterations;
     it_c += ic.iterations;
   }
@@ -213,8 +213,8 @@ TEST(DenseAdmmAllocation, RepeatedSolvesDoNotAllocate) {
     legqp::test::AllocationWindow window;
     for (int i = 0; i < 3; ++i) {
       sf.settings().polish = sd.settings().polish = (i == 1);
-      solved += sf.solve(qf, solf).ok() + sf.solve(qf, solf, legqp::WarmStart::kPrimalDual).ok();
-      solved += sd.solve(qd, sold).ok() + sd.solve(qd, sold, legqp::WarmStart::kPrimalDual).ok();
+      solved += sf.solve(qf, solf).usable() + sf.solve(qf, solf, legqp::WarmStart::kPrimalDual).usable();
+      solved += sd.solve(qd, sold).usable() + sd.solve(qd, sold, legqp::WarmStart::kPrimalDual).usable();
       qd.H(0, 0) += 0.1;  // a matrix change: setup and factorisation inside solve()
       qf.H(0, 0) += 0.1;
     }

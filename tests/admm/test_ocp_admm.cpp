@@ -41,7 +41,7 @@ void check_reference(const std::string& file, double obj_ref) {
   auto sol = std::make_unique<legqp::OcpSolution<L>>();
   // OSQP's defaults.
   auto info = solver->solve(*qp, *sol);
-  ASSERT_EQ(info.status, Status::kSolved) << legqp::to_string(info.status);
+  ASSERT_TRUE(info.usable()) << legqp::to_string(info.status);
   EXPECT_NEAR(legqp::objective(*qp, *sol), obj_ref, 1e-3 * std::abs(obj_ref));
   // Tight, with polishing.
   solver->settings().eps_abs = solver->settings().eps_rel = 1e-6;
@@ -183,7 +183,7 @@ TEST(OcpAdmmSmall, InvalidAndNonConvexInputs) {
   OcpAdmm<SmallQp> bad_settings(s);
   EXPECT_EQ(bad_settings.solve(qp, sol).status, Status::kInvalidInput);
   // The solver recovers on valid data.
-  EXPECT_EQ(solver.solve(qp, sol).status, Status::kSolved);
+  EXPECT_TRUE(solver.solve(qp, sol).usable());
 }
 
 namespace {
@@ -226,9 +226,9 @@ TEST(OcpAdmmLarge, BlocksOverTheFixedSizeLimitReachKktWithoutAllocating) {
   {
     legqp::test::AllocationWindow window;
     for (int i = 0; i < 2; ++i) {
-      solved += solver->solve(*qp, *sol).ok();
-      solved += solver->solve(*qp, *sol, legqp::WarmStart::kPrimalDual).ok();
-      solved += solver->solve(*qp2, *sol).ok();
+      solved += solver->solve(*qp, *sol).usable();
+      solved += solver->solve(*qp, *sol, legqp::WarmStart::kPrimalDual).usable();
+      solved += solver->solve(*qp2, *sol).usable();
     }
     EXPECT_EQ(window.count(), 0u);
   }
@@ -250,20 +250,20 @@ TEST(OcpAdmmCache, FactorisationReusedWhenOnlyVectorsChange) {
   auto solver = std::make_unique<OcpAdmm<FileQp<10>>>(s);
   auto sol = std::make_unique<legqp::OcpSolution<L>>();
   auto info = solver->solve(*qp, *sol);
-  ASSERT_EQ(info.status, Status::kSolved);
+  ASSERT_TRUE(info.usable());
   EXPECT_EQ(info.factorizations, 1);
   // New initial state (it enters b_0), new gradient: same matrices.
   qp->stage<0>().b *= 1.01;
   qp->stage<3>().q[2] += 0.1;
   info = solver->solve(*qp, *sol, legqp::WarmStart::kPrimalDual);
-  ASSERT_EQ(info.status, Status::kSolved);
+  ASSERT_TRUE(info.usable());
   EXPECT_EQ(info.factorizations, 0);
   info = solver->solve(*qp, *sol);
   EXPECT_EQ(info.factorizations, 0);
   // A matrix change forces one.
   qp->stage<4>().Q(0, 0) *= 2.0;
   info = solver->solve(*qp, *sol);
-  ASSERT_EQ(info.status, Status::kSolved);
+  ASSERT_TRUE(info.usable());
   EXPECT_EQ(info.factorizations, 1);
   // So does a row turning into an equality (its rho changes).
   qp->stage<5>().lg[0] = qp->stage<5>().ug[0] = -1.0;
@@ -279,14 +279,14 @@ TEST(OcpAdmmWarmStart, SequenceNeedsFewerIterationsThanColdStarts) {
   auto cold = std::make_unique<OcpAdmm<FileQp<10>>>();
   auto sw = std::make_unique<legqp::OcpSolution<L>>();
   auto sc = std::make_unique<legqp::OcpSolution<L>>();
-  ASSERT_EQ(warm->solve(*qp, *sw).status, Status::kSolved);
+  ASSERT_TRUE(warm->solve(*qp, *sw).usable());
   int it_warm = 0, it_cold = 0;
   for (int i = 1; i <= 6; ++i) {
     qp->stage<0>().b = b0 * (1.0 + 0.01 * ((i % 2) ? i : -i));
     const auto iw = warm->solve(*qp, *sw, legqp::WarmStart::kPrimalDual);
     const auto ic = cold->solve(*qp, *sc);
-    ASSERT_EQ(iw.status, Status::kSolved);
-    ASSERT_EQ(ic.status, Status::kSolved);
+    ASSERT_TRUE(iw.usable());
+    ASSERT_TRUE(ic.usable());
     it_warm += iw.iterations;
     it_cold += ic.iterations;
   }
@@ -304,10 +304,10 @@ TEST(OcpAdmmAllocation, RepeatedSolvesDoNotAllocate) {
   {
     legqp::test::AllocationWindow window;
     for (int i = 0; i < 3; ++i) {
-      solved += solver->solve(*qp, *sol).ok();
-      solved += solver->solve(*qp, *sol, legqp::WarmStart::kPrimalDual).ok();
+      solved += solver->solve(*qp, *sol).usable();
+      solved += solver->solve(*qp, *sol, legqp::WarmStart::kPrimalDual).usable();
       solver->settings().polish = (i == 1);
-      solved += solver->solve(*qp2, *sol).ok();  // new matrices: setup and refactorisation inside solve()
+      solved += solver->solve(*qp2, *sol).usable();  // new matrices: setup and refactorisation inside solve()
     }
     EXPECT_EQ(window.count(), 0u);
   }

@@ -95,16 +95,25 @@ TEST(ProxAlmContract, SolvedAtTheDefaultsMeansEveryKktNormWithinEpsAbs) {
   }
 }
 
-// The failure the complementarity test removes, on a shared file: with it off, HS35 stops at a point whose
-// complementarity residual is far above eps_abs.
+// The failure the complementarity test and the contract remove, on a shared file: with both off (ProxQP's own
+// test alone), HS35 stops at a point whose complementarity residual is far above eps_abs; with the contract on
+// (kkt_tol 1e-6, the default) and the complementarity test still off, the outer loop goes on to a KKT point.
 TEST(ProxAlmContract, WithoutTheComplementarityTestHs35StopsEarly) {
   auto f = legqp::test::load_dense("data/maros/HS35.txt");
   legqp::ProxAlmSettings s;
   s.check_complementarity = false;
+  s.kkt_tol = 1e3;
   Alm alm(f.qp.nv(), f.qp.neq(), f.qp.nin(), s);
   DynSol sol(f.qp.nv(), f.qp.neq(), f.qp.nin());
   ASSERT_EQ(alm.solve(f.qp, sol).status, Status::kSolved);
   EXPECT_GT(legqp::kkt_residual(f.qp, sol).comp, 10 * s.eps_abs);
+
+  s.kkt_tol = legqp::ProxAlmSettings{}.kkt_tol;
+  Alm contract(f.qp.nv(), f.qp.neq(), f.qp.nin(), s);
+  const legqp::SolveInfo info = contract.solve(f.qp, sol);
+  ASSERT_EQ(info.status, Status::kSolved);
+  EXPECT_LE(legqp::kkt_residual(f.qp, sol).max(), s.kkt_tol);
+  EXPECT_EQ(info.res_comp, legqp::kkt_residual(f.qp, sol).comp);  // res_* are the contract's residuals
 }
 TEST(OnlineActiveSet, MarosMeszarosDefaultWithRegularisation) {
   for (const auto& name : legqp::test::maros_files()) {

@@ -112,7 +112,11 @@ if(TARGET legqp-solve)
     set_tests_properties(tools.cli.N${n}.np1.balance PROPERTIES LABELS tools
                          PASS_REGULAR_EXPRESSION "\"status\":\"solved\".*\"np\":1,")
     foreach(solver dense-ipm:balance dual-active-set admm)
-      add_test(NAME tools.cli.N${n}.np0.${solver} COMMAND ${cli} --ocp ${ocp_dir}/qp_N${n}.json --solver ${solver} --np 0)
+      set(extra "")
+      if(solver STREQUAL "admm")
+        set(extra --polish --tol 1e-6)  # at OSQP's 1e-3 the contract says solved_inaccurate (the test below)
+      endif()
+      add_test(NAME tools.cli.N${n}.np0.${solver} COMMAND ${cli} --ocp ${ocp_dir}/qp_N${n}.json --solver ${solver} --np 0 ${extra})
       set_tests_properties(tools.cli.N${n}.np0.${solver} PROPERTIES LABELS tools
                            PASS_REGULAR_EXPRESSION "\"solver\":\"${solver}\",\"status\":\"solved\".*\"np\":0,")
     endforeach()
@@ -121,12 +125,21 @@ if(TARGET legqp-solve)
   set_tests_properties(tools.cli.N10.np3.admm PROPERTIES LABELS tools
                        PASS_REGULAR_EXPRESSION "\"solver\":\"admm\",\"status\":\"solved\".*\"np\":3,")
   # Large blocks (one block of 120 inputs at N = 10, of 240 inputs and 320 rows at N = 20): OcpAdmm's heap workspace.
-  add_test(NAME tools.cli.N10.np1.admm COMMAND ${cli} --ocp ${ocp_dir}/qp_N10.json --solver admm --np 1)
+  add_test(NAME tools.cli.N10.np1.admm COMMAND ${cli} --ocp ${ocp_dir}/qp_N10.json --solver admm --np 1 --polish --tol 1e-6)
+  # The status contract in the CLI: OSQP's own test passes at its 1e-3 tolerances, the KKT residual of the original
+  # problem (2e-5) is above the contract's 1e-6.
+  add_test(NAME tools.cli.N10.np0.admm_defaults COMMAND ${cli} --ocp ${ocp_dir}/qp_N10.json --solver admm --np 0)
+  set_tests_properties(tools.cli.N10.np0.admm_defaults PROPERTIES LABELS tools
+                       PASS_REGULAR_EXPRESSION "\"solver\":\"admm\",\"status\":\"solved_inaccurate\".*\"np\":0,")
   add_test(NAME tools.cli.N20.np1.admm COMMAND ${cli} --ocp ${ocp_dir}/qp_N20.json --solver admm --np 1 --polish --tol 1e-6)
   set_tests_properties(tools.cli.N10.np1.admm tools.cli.N20.np1.admm PROPERTIES LABELS tools
                        PASS_REGULAR_EXPRESSION "\"solver\":\"admm\",\"status\":\"solved\".*\"np\":1,")
   foreach(solver dense-ipm:balance admm)
-    add_test(NAME tools.cli.${solver}.QUADMPC_N10 COMMAND ${cli} --dense ${LEGQP_SHARED_DIR}/data/dense/QUADMPC_N10.txt --solver ${solver})
+    set(extra "")
+    if(solver STREQUAL "admm")
+      set(extra --polish --tol 1e-6)
+    endif()
+    add_test(NAME tools.cli.${solver}.QUADMPC_N10 COMMAND ${cli} --dense ${LEGQP_SHARED_DIR}/data/dense/QUADMPC_N10.txt --solver ${solver} ${extra})
     set_tests_properties(tools.cli.${solver}.QUADMPC_N10 PROPERTIES LABELS tools PASS_REGULAR_EXPRESSION "\"status\":\"solved\"")
   endforeach()
 

@@ -79,7 +79,9 @@ void check_level(const tools::ProblemInstance& p, double f_ref, int k) {
   if (k != N) EXPECT_GT(r.qp_solve_us, 0.0);
 
   const tools::RunResult d = run_once("admm", p, o, true);
-  EXPECT_EQ(d.status, Status::kSolved);
+  // At OSQP's 1e-3 tolerances the contract (KKT 1e-6 of the original problem) says which of the two it is.
+  EXPECT_TRUE(d.status == Status::kSolved || d.status == Status::kSolvedInaccurate);
+  EXPECT_EQ(d.status == Status::kSolved, d.kkt.max() <= 1e-6) << d.kkt.max();
   EXPECT_NEAR(d.objective, f_ref, kAdmmDefaultObjectiveTol * std::abs(f_ref)) << "admm defaults";
 
   o.tol = 1e-6;
@@ -180,14 +182,17 @@ TEST(ToolsCondensing, AdmmTakesOcpFilesAtEveryStructureAndDenseFiles) {
     tools::RunOptions o;
     o.np = np;
     const tools::RunResult r = run_once("admm", p, o, np == 1);
-    EXPECT_EQ(r.status, Status::kSolved) << np;
+    // OSQP's 1e-3 tolerances: the contract (KKT 1e-6 on the original problem) decides between the two.
+    EXPECT_TRUE(r.status == Status::kSolved || r.status == Status::kSolvedInaccurate) << np;
+    EXPECT_EQ(r.status == Status::kSolved, r.kkt.max() <= 1e-6) << np << " " << r.kkt.max();
     EXPECT_EQ(r.np, np < 0 ? 10 : np);
   }
   tools::ProblemInstance d;
   std::string err;
   ASSERT_TRUE(tools::load_dense_instance(legqp::test::shared_path("data/dense/QUADMPC_N10.txt"), d, err)) << err;
   const tools::RunResult r = run_once("admm", d, {});
-  EXPECT_EQ(r.status, Status::kSolved);
+  EXPECT_TRUE(r.status == Status::kSolved || r.status == Status::kSolvedInaccurate);
+  EXPECT_EQ(r.status == Status::kSolved, r.kkt.max() <= 1e-6) << r.kkt.max();
 }
 
 TEST(ToolsCondensing, RefusesStructuresASolverCannotTake) {

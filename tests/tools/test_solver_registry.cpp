@@ -47,6 +47,7 @@ class RecordingSolver {
     return info;
   }
   Settings& settings() noexcept { return settings_; }
+  [[nodiscard]] legqp::KktTolerance kkt_tolerance() const noexcept { return legqp::KktTolerance::uniform(1e-6); }
 
  private:
   Settings settings_;

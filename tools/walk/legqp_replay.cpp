@@ -95,7 +95,7 @@ int replay(const Args& a, std::ifstream& in, std::string first_line) {
   auto mpc = e->make(go2_srbd_params(sim::stand_pose(0.30)));
   auto qp = std::make_unique<OcpQp<MpcLayout<N>>>();
   std::vector<double> times, qp_times;
-  int solved = 0, failures = 0, it_max = 0, compared = 0, line_no = 0;
+  int solved = 0, inaccurate = 0, failures = 0, it_max = 0, compared = 0, line_no = 0;
   double it_sum = 0.0, kkt_max = 0.0, du_max = 0.0;
   bool have_previous = false;
   std::string line = std::move(first_line);
@@ -128,6 +128,9 @@ int replay(const Args& a, std::ifstream& in, std::string first_line) {
           du_max = std::max(du_max, std::abs(u[i].get<double>() - mpc->first_forces()[i]));
         ++compared;
       }
+    } else if (info.usable()) {
+      ++inaccurate;  // the solver's own test passed, the KKT contract did not: applied, as the controller does
+      have_previous = true;
     } else {
       ++failures;
       have_previous = false;  // the next solve starts cold, as the controller does after a failure
@@ -143,6 +146,7 @@ int replay(const Args& a, std::ifstream& in, std::string first_line) {
   j["skip"] = a.skip;
   j["problems"] = n;
   j["solved"] = solved;
+  j["inaccurate"] = inaccurate;
   j["failures"] = failures;
   j["median_us"] = percentile(times, 0.5);
   j["p90_us"] = percentile(times, 0.9);

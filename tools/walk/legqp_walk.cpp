@@ -287,10 +287,12 @@ int run(const Args& a, const Scenario& sc) {
   j["wall_s"] = r.wall_s;
   j["rtf"] = r.wall_s > 0.0 ? r.sim_s / r.wall_s : 0.0;
   // "mpc" and "wbc" name the solver and the form, so the statistics are "mpc_stats" and "wbc_stats".
-  j["mpc_stats"] = {{"solves", r.mpc.size()}, {"failures", r.mpc_failures}, {"mean_us", ms.mean},
+  j["mpc_stats"] = {{"solves", r.mpc.size()}, {"failures", r.mpc_failures}, {"inaccurate", r.mpc_inaccurate},
+                    {"mean_us", ms.mean},
                     {"median_us", ms.median},   {"p90_us", ms.p90},            {"max_us", ms.max},
                     {"over_10ms", over}};
-  j["wbc_stats"] = {{"cycles", r.wbc_us.size()}, {"failures", r.wbc_failures}, {"mean_us", ws.mean},
+  j["wbc_stats"] = {{"cycles", r.wbc_us.size()}, {"failures", r.wbc_failures}, {"inaccurate", r.wbc_inaccurate},
+                    {"mean_us", ws.mean},
                     {"median_us", ws.median},     {"p90_us", ws.p90},          {"max_us", ws.max}};
   // SFPW per solve (facts §6): (1 / cycle time) / power interpolated at the solve's time, for the MPC and the WBC.
   if (!power.empty()) {

@@ -9,6 +9,7 @@
 /// problem templates such as `ConvexMpc<N, Np, Solver>` can refuse a mismatch with a clear static_assert.
 
 #include <concepts>
+#include <utility>
 
 #include "legqp/core/status.hpp"
 
@@ -28,6 +29,7 @@ concept QpSolver = requires(S s, const typename S::Problem& qp, typename S::Solu
   typename S::Settings;
   { s.solve(qp, sol, ws) } noexcept -> std::same_as<SolveInfo>;
   { s.settings() } -> std::same_as<typename S::Settings&>;
+  { std::as_const(s).kkt_tolerance() } noexcept;  ///< the status contract's tolerances (a KktTolerance)
 };
 
 }  // namespace legqp

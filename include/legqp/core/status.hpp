@@ -9,7 +9,11 @@ namespace legqp {
 
 /// \brief Outcome of a solve. Every solver returns one; `kSolved` is the only success.
 ///
-/// A solver never reports `kSolved` with a NaN or Inf in its output.
+/// The contract (docs/status.md): `kSolved` only when the KKT residual of the problem given to `solve()`
+/// (`legqp::kkt_residual`: stationarity, equality, inequality, complementarity, infinity norms) is within the
+/// tolerances the solver was given (`kkt_tolerance()` of each solver). A point whose own exit test passed but
+/// whose KKT residual did not is `kSolvedInaccurate`. A solver never reports either with a NaN or Inf in its
+/// output.
 enum class Status : std::uint8_t {
   kNotRun = 0,          ///< solve() has not been called yet
   kSolved,              ///< converged to the requested tolerances
@@ -20,6 +24,7 @@ enum class Status : std::uint8_t {
   kNotConvex,           ///< a Hessian block that must be positive (semi)definite is not
   kInvalidInput,        ///< NaN/Inf in the data, lower > upper, or an inconsistent layout
   kNumericalFailure,    ///< factorisation breakdown, step too short, NaN in the iterates
+  kSolvedInaccurate,    ///< the method's exit test passed, the KKT residual of the problem did not (OSQP's name)
 };
 
 /// \brief Short, stable name of a status (used by the CLI and the benchmark JSON).
@@ -34,26 +39,31 @@ constexpr std::string_view to_string(Status s) noexcept {
     case Status::kNotConvex: return "not_convex";
     case Status::kInvalidInput: return "invalid_input";
     case Status::kNumericalFailure: return "numerical_failure";
+    case Status::kSolvedInaccurate: return "solved_inaccurate";
   }
   return "unknown";
 }
 
 /// \brief What a solve reports besides its solution: status, effort and the solver's own residuals.
 ///
-/// The residuals here are the solver's exit test on the problem it saw (possibly condensed or scaled).
-/// Accuracy claims use `legqp::kkt_residual` on the original problem instead.
+/// `res_*` are `legqp::kkt_residual` of the returned point in the problem the solver was given (unscaled, even where
+/// the method works on a scaled copy); `ConvexMpc` replaces them by those of the original sparse MPC problem.
 struct SolveInfo {
   Status status = Status::kNotRun;
   int iterations = 0;          ///< outer iterations of the method
   int factorizations = 0;      ///< matrix factorisations performed in this solve
   double objective = 0.0;      ///< objective of the returned point (problem as given to the solver)
-  double res_stat = 0.0;       ///< solver's stationarity residual (inf-norm)
-  double res_eq = 0.0;         ///< solver's equality residual (inf-norm)
-  double res_ineq = 0.0;       ///< solver's inequality violation (inf-norm)
-  double res_comp = 0.0;       ///< solver's complementarity measure
+  double res_stat = 0.0;       ///< KKT stationarity residual (inf-norm)
+  double res_eq = 0.0;         ///< KKT equality / dynamics residual (inf-norm)
+  double res_ineq = 0.0;       ///< largest bound or row violation
+  double res_comp = 0.0;       ///< largest |lam * slack|, negative multiplier or multiplier on an absent side
   double solve_time_s = 0.0;   ///< wall time of solve() measured by the solver
 
   [[nodiscard]] constexpr bool ok() const noexcept { return status == Status::kSolved; }
+  /// A point a controller may apply: solved, or solved to the method's own test only (`kSolvedInaccurate`).
+  [[nodiscard]] constexpr bool usable() const noexcept {
+    return status == Status::kSolved || status == Status::kSolvedInaccurate;
+  }
 };
 
 /// \brief How a solve starts: from scratch, or from the point already held in the solution argument.

@@ -171,6 +171,7 @@ class LocomotionController {
     have_solution_ = false;
     last_wbc_contact_ = {};
     mpc_failures_ = wbc_failures_ = 0;
+    mpc_inaccurate_ = wbc_inaccurate_ = 0;
     next_mpc_t_ = next_wbc_t_ = s.t;
     tau_.setZero();
   }
@@ -199,7 +200,10 @@ class LocomotionController {
     in_.yaw = x0[srbd_index::kYaw];
     rep.info = mpc_.solve(in_, have_solution_ ? settings_.mpc_warm : WarmStart::kNone);
     rep.total_us = 1e6 * clock.elapsed();
-    rep.accepted = rep.info.ok() && mpc_.first_forces().allFinite() && mpc_.predicted_state(1).allFinite();
+    // A point that met the solver's own test but not the KKT contract is applied (as OSQP users apply
+    // solved_inaccurate) and counted.
+    rep.accepted = rep.info.usable() && mpc_.first_forces().allFinite() && mpc_.predicted_state(1).allFinite();
+    if (rep.accepted && !rep.info.ok()) ++mpc_inaccurate_;
     if (rep.accepted) {
       have_solution_ = true;
       pending_.valid = true;
@@ -231,7 +235,8 @@ class LocomotionController {
     const auto& out = wbc_.step(wbc_in_, settings_.wbc_warm && same_contacts && wbc_ok_ ? WarmStart::kPrimalDual
                                                                                        : WarmStart::kNone);
     last_wbc_contact_ = stance;
-    wbc_ok_ = out.ok() && out.tau.allFinite();
+    wbc_ok_ = out.info.usable() && out.tau.allFinite();
+    if (wbc_ok_ && !out.ok()) ++wbc_inaccurate_;
     if (wbc_ok_) {
       tau_ = out.tau;
     } else {
@@ -262,6 +267,9 @@ class LocomotionController {
   [[nodiscard]] const Vec<12>& torques() const noexcept { return tau_; }
   [[nodiscard]] int mpc_failures() const noexcept { return mpc_failures_; }
   [[nodiscard]] int wbc_failures() const noexcept { return wbc_failures_; }
+  /// Applied solves whose KKT residual missed the solver's contract tolerance (`kSolvedInaccurate`).
+  [[nodiscard]] int mpc_inaccurate() const noexcept { return mpc_inaccurate_; }
+  [[nodiscard]] int wbc_inaccurate() const noexcept { return wbc_inaccurate_; }
   [[nodiscard]] const SolveInfo& last_wbc_info() const noexcept { return last_wbc_info_; }
   /// Build + solve time of the last WBC cycle [us].
   [[nodiscard]] double last_wbc_us() const noexcept { return last_wbc_us_; }
@@ -463,6 +471,7 @@ class LocomotionController {
   double yaw_ = 0.0;
   double next_mpc_t_ = 0.0, next_wbc_t_ = 0.0;
   int mpc_failures_ = 0, wbc_failures_ = 0;
+  int mpc_inaccurate_ = 0, wbc_inaccurate_ = 0;
   SolveInfo last_wbc_info_{};
   double last_wbc_us_ = 0.0;
   Vec<12> tau_ = Vec<12>::Zero();

@@ -16,6 +16,7 @@
 #include "legqp/core/status.hpp"
 #include "legqp/core/timer.hpp"
 #include "legqp/mpc/srbd_mpc.hpp"
+#include "legqp/qp/kkt.hpp"
 
 namespace legqp {
 
@@ -87,7 +88,9 @@ class ConvexMpc {
   }
 
   /// One MPC cycle: build (matrices and vectors), condense, solve, expand. `ws` is passed to the solver, which
-  /// starts from the previous cycle's (condensed) solution when asked to.
+  /// starts from the previous cycle's (condensed) solution when asked to. The returned `res_*` are the KKT
+  /// residuals of the sparse problem at the expanded solution, and `kSolved` means they are within the solver's
+  /// `kkt_tolerance()` (otherwise `kSolvedInaccurate`).
   SolveInfo solve(const Input& in, WarmStart ws = WarmStart::kNone) noexcept { return run(in, true, ws); }
 
   /// As `solve`, for an input whose matrix part (yaw, contacts, footholds, weights) is the one of the last
@@ -180,7 +183,11 @@ class ConvexMpc {
     }
     solve_us_ = 1e6 * sw.elapsed();
     sw.restart();
-    if constexpr (!is_sparse) cond_->expand(*qp_, *csol_, *sol_);
+    if constexpr (!is_sparse) {
+      cond_->expand(*qp_, *csol_, *sol_);
+      // The contract holds for the problem the user posed, not only the condensed one the solver saw.
+      apply_contract(info, kkt_residual(*qp_, *sol_), solver_->kkt_tolerance());
+    }
     expand_us_ = 1e6 * sw.elapsed();
     return info;
   }

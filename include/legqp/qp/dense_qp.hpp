@@ -105,21 +105,55 @@ Status validate(const DenseQp<NV, NEQ, NIN>& qp) noexcept {
   return Status::kSolved;
 }
 
-/// KKT residual of a dense solution (same measures as the OCP version). Allocation-free for fixed sizes only.
+/// \brief Scratch vectors of `kkt_residual` for a dense QP, sized once, so that solvers can judge their own result
+/// inside `solve()` without touching the heap at any size.
 template <int NV, int NEQ, int NIN>
-KktResidual kkt_residual(const DenseQp<NV, NEQ, NIN>& qp, const DenseSolution<NV, NEQ, NIN>& sol) {
-  KktResidual res;
-  BigVec<NV> grad = qp.H * sol.x + qp.g + qp.A.transpose() * sol.y + qp.C.transpose() * (sol.lam_ug - sol.lam_lg) +
-                    (sol.lam_ub - sol.lam_lb);
-  res.stat = qp.nv() > 0 ? detail::nan_to_inf(grad.template lpNorm<Eigen::Infinity>()) : 0.0;
-  if (qp.neq() > 0) {
-    BigVec<NEQ> e = qp.A * sol.x - qp.b;
-    res.eq = detail::nan_to_inf(e.template lpNorm<Eigen::Infinity>());
+struct DenseKktWorkspace {
+  BigVec<NV> grad;
+  BigVec<NEQ> eq;
+  BigVec<NIN> cx;
+  explicit DenseKktWorkspace(int nv = (NV == Dynamic ? 0 : NV), int neq = (NEQ == Dynamic ? 0 : NEQ),
+                             int nin = (NIN == Dynamic ? 0 : NIN)) {
+    allocate(grad, nv);
+    allocate(eq, neq);
+    allocate(cx, nin);
   }
-  BigVec<NIN> cx = qp.C * sol.x;
-  detail::accumulate_bounds(cx, qp.lg, qp.ug, sol.lam_lg, sol.lam_ug, res);
+};
+
+/// KKT residual of a dense solution (same measures as the OCP version), in the caller's workspace: no allocation.
+template <int NV, int NEQ, int NIN>
+KktResidual kkt_residual(const DenseQp<NV, NEQ, NIN>& qp, const DenseSolution<NV, NEQ, NIN>& sol,
+                         DenseKktWorkspace<NV, NEQ, NIN>& w) noexcept {
+  KktResidual res;
+  // One product per term: an operand that is itself an expression would be evaluated into a heap temporary.
+  w.grad.noalias() = qp.H * sol.x;
+  w.grad += qp.g;
+  w.grad += sol.lam_ub;
+  w.grad -= sol.lam_lb;
+  if (qp.neq() > 0) w.grad.noalias() += qp.A.transpose() * sol.y;
+  if (qp.nin() > 0) {
+    w.grad.noalias() += qp.C.transpose() * sol.lam_ug;
+    w.grad.noalias() -= qp.C.transpose() * sol.lam_lg;
+  }
+  res.stat = qp.nv() > 0 ? detail::nan_to_inf(w.grad.template lpNorm<Eigen::Infinity>()) : 0.0;
+  if (qp.neq() > 0) {
+    w.eq.noalias() = qp.A * sol.x;
+    w.eq -= qp.b;
+    res.eq = detail::nan_to_inf(w.eq.template lpNorm<Eigen::Infinity>());
+  }
+  if (qp.nin() > 0) {
+    w.cx.noalias() = qp.C * sol.x;
+    detail::accumulate_bounds(w.cx, qp.lg, qp.ug, sol.lam_lg, sol.lam_ug, res);
+  }
   detail::accumulate_bounds(sol.x, qp.lb, qp.ub, sol.lam_lb, sol.lam_ub, res);
   return res;
+}
+
+/// KKT residual of a dense solution. Allocates its scratch for heap-sized problems; solvers use the workspace form.
+template <int NV, int NEQ, int NIN>
+KktResidual kkt_residual(const DenseQp<NV, NEQ, NIN>& qp, const DenseSolution<NV, NEQ, NIN>& sol) {
+  DenseKktWorkspace<NV, NEQ, NIN> w(qp.nv(), qp.neq(), qp.nin());
+  return kkt_residual(qp, sol, w);
 }
 
 }  // namespace legqp

@@ -14,6 +14,7 @@
 #include <cmath>
 
 #include "legqp/core/numeric.hpp"
+#include "legqp/core/status.hpp"
 #include "legqp/qp/ocp_qp.hpp"
 
 namespace legqp {
@@ -27,6 +28,37 @@ struct KktResidual {
   /// Largest of the four.
   [[nodiscard]] double max() const noexcept { return std::max(std::max(stat, eq), std::max(ineq, comp)); }
 };
+
+/// \brief The tolerance of each KKT residual that the status contract holds a solve to (absolute, inf-norms).
+///
+/// Each solver states its own from its settings (`kkt_tolerance()`); docs/status.md lists the mapping.
+struct KktTolerance {
+  double stat = 1e-6;
+  double eq = 1e-6;
+  double ineq = 1e-6;
+  double comp = 1e-6;
+  /// The same tolerance for all four residuals.
+  [[nodiscard]] static constexpr KktTolerance uniform(double t) noexcept { return {t, t, t, t}; }
+  /// Every residual within its tolerance (false for NaN).
+  [[nodiscard]] constexpr bool admits(const KktResidual& r) const noexcept {
+    return r.stat <= stat && r.eq <= eq && r.ineq <= ineq && r.comp <= comp;
+  }
+};
+
+/// \brief The status contract in one place: writes `r` into `info.res_*` and keeps `kSolved` only when `tol` admits
+/// `r` (otherwise `kSolvedInaccurate`; a non-finite residual is a numerical failure). Other statuses pass through.
+inline void apply_contract(SolveInfo& info, const KktResidual& r, const KktTolerance& tol) noexcept {
+  info.res_stat = r.stat;
+  info.res_eq = r.eq;
+  info.res_ineq = r.ineq;
+  info.res_comp = r.comp;
+  if (info.status != Status::kSolved && info.status != Status::kSolvedInaccurate) return;
+  if (!(r.max() < kInf)) {
+    info.status = Status::kNumericalFailure;
+  } else {
+    info.status = tol.admits(r) ? Status::kSolved : Status::kSolvedInaccurate;
+  }
+}
 
 namespace detail {
 // Accumulates violation, complementarity and dual-sign terms for l <= v <= u with multipliers lam_l, lam_u.

@@ -57,6 +57,7 @@ struct RunOutcome {
   double sim_s = 0.0;    ///< simulated time covered
   double wall_s = 0.0;   ///< wall time of the run
   int mpc_failures = 0, wbc_failures = 0;
+  int mpc_inaccurate = 0, wbc_inaccurate = 0;  ///< applied `kSolvedInaccurate` solves
   std::vector<MpcCycleRecord> mpc;   ///< every MPC cycle
   std::vector<double> wbc_us;        ///< every WBC cycle's build + solve time [us]
   std::vector<int> wbc_iterations;   ///< every WBC cycle's iterations
@@ -234,6 +235,8 @@ RunOutcome run_scenario(Go2Plant& plant, Controller& ctl, const Scenario& sc, co
   }
   out.mpc_failures = ctl.mpc_failures();
   out.wbc_failures = ctl.wbc_failures();
+  out.mpc_inaccurate = ctl.mpc_inaccurate();
+  out.wbc_inaccurate = ctl.wbc_inaccurate();
   out.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   return out;
 }

@@ -6,7 +6,7 @@ namespace legqp {
 
 /// \brief ADMM settings. Every default is OSQP's (v1.x CPU build) unless said otherwise.
 ///
-/// The CLI's `--tol` sets `eps_abs` and `eps_rel`, `--polish` sets `polish`.
+/// The CLI's `--tol` sets `eps_abs`, `eps_rel` and `kkt_tol`, `--polish` sets `polish`.
 struct AdmmSettings {
   double rho = 0.1;                    ///< initial step rho of the inequality rows (OSQP 0.1)
   double sigma = 1e-6;                 ///< primal proximal weight (OSQP 1e-6)
@@ -32,6 +32,10 @@ struct AdmmSettings {
                                        ///< OcpAdmm goes on (up to 10x as many) while the residual still falls
   double delta = 1e-6;                 ///< regularisation of the polish KKT system (OSQP 1e-6)
   double time_budget_s = 0.0;          ///< wall-time budget of one solve, 0 = none (OSQP: time_limit disabled)
+  /// legqp's status contract, not OSQP's: kSolved only when all four KKT residuals of the problem are within
+  /// this; a point that meets eps_abs / eps_rel but not this is kSolvedInaccurate (at OSQP's 1e-3 tolerances
+  /// without polish, most are).
+  double kkt_tol = 1e-6;
 };
 
 }  // namespace legqp

@@ -2,6 +2,7 @@
 /// \file ipm_settings.hpp
 /// \brief Settings of the primal-dual interior-point solvers (RiccatiIpm, DenseIpm), with HPIPM's four modes.
 
+#include "legqp/qp/kkt.hpp"
 #include <string_view>
 
 namespace legqp {
@@ -48,6 +49,11 @@ struct IpmSettings {
   double reg_prim = 1e-15;      ///< primal regularisation added to every Hessian block
   double time_budget_s = 0.0;   ///< wall-time budget of one solve, 0 = none
   double warm_floor = 1e-9;     ///< primal-dual warm start keeps slacks and multipliers >= this (HPIPM lam0_min, t0_min)
+
+  /// The status contract's tolerances (docs/status.md): the four residual tolerances, as given.
+  [[nodiscard]] constexpr KktTolerance kkt_tolerance() const noexcept {
+    return {tol_stat, tol_eq, tol_ineq, tol_comp};
+  }
 
   /// HPIPM's defaults for a mode.
   static constexpr IpmSettings for_mode(IpmMode m) noexcept {

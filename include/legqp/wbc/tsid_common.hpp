@@ -277,12 +277,13 @@ class TsidBase {
     out_.build_time_s = build_clock_.elapsed();
   }
 
-  /// Timed solve; fills nudot and f (swing feet exactly zero). False, with zero outputs, when not solved.
+  /// Timed solve; fills nudot and f (swing feet exactly zero). False, with zero outputs, when the point is not
+  /// usable (solved, or solved to the solver's own test only).
   bool solve_qp(WarmStart ws, int fcol) noexcept {
     Stopwatch sw;
     out_.info = solver_.solve(qp_, sol_, ws);
     out_.solve_time_s = sw.elapsed();
-    if (!out_.info.ok()) {
+    if (!out_.info.usable()) {
       out_.nudot.setZero();
       out_.tau.setZero();
       out_.f.setZero();

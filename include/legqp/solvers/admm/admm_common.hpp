@@ -9,6 +9,7 @@
 #include "legqp/core/numeric.hpp"
 #include "legqp/core/status.hpp"
 #include "legqp/core/timer.hpp"
+#include "legqp/qp/kkt.hpp"
 #include "legqp/solvers/admm_settings.hpp"
 
 namespace legqp::detail::admm {
@@ -136,6 +137,9 @@ class SolverState {
   [[nodiscard]] const AdmmSettings& settings() const noexcept { return settings_; }
   /// The rho the next warm-started solve begins with (the last adapted value).
   [[nodiscard]] double rho() const noexcept { return rho_; }
+  /// The status contract's tolerances: `kkt_tol` for all four residuals (OSQP's eps_abs / eps_rel are the
+  /// method's own exit test; a point that passes it but not this is kSolvedInaccurate).
+  [[nodiscard]] KktTolerance kkt_tolerance() const noexcept { return KktTolerance::uniform(settings_.kkt_tol); }
   /// True when the last solve's polish was accepted.
   [[nodiscard]] bool polished() const noexcept { return polished_; }
   /// Drops the cached scaling and factorisation (the next solve sets up from scratch).
@@ -163,7 +167,8 @@ class SolverState {
 /// `Impl` befriends this struct and provides: `inputs_ok(qp, sol)`, `matrices_changed(qp)`, `copy_matrices(qp)`,
 /// `convex()`, `ruiz(qp)`, `scale_matrices()`, `scale_vectors(qp)` (true when a row class changed),
 /// `set_rho_vector()`, `refactor(info)`, `initialise(sol, ws)`, `admm_iteration()`, `residuals()`,
-/// `primal_infeasible()`, `dual_infeasible()`, `polish(info, res)`, `write_solution(sol)`, `objective_of(qp, sol)`
+/// `primal_infeasible()`, `dual_infeasible()`, `polish(info, res)`, `write_solution(sol)`, `objective_of(qp, sol)`,
+/// `kkt_of(qp, sol)` (the KKT residual, allocation-free)
 /// and the members `settings_`, `rho_`, `rho_fact_`, `sigma_fact_`, `setup_valid_`, `factor_valid_`, `polished_`.
 struct Driver {
   template <class Impl, class Qp, class Sol>
@@ -252,9 +257,9 @@ struct Driver {
       impl.rho_ = std::clamp(s.rho, s.rho_min, s.rho_max);
     if (status == Status::kSolved && !sol.all_finite()) status = Status::kNumericalFailure;
     info.objective = impl.objective_of(qp, sol);
-    info.res_stat = res.dual;
-    info.res_ineq = res.prim;
-    return stop(status);
+    info.status = status;
+    apply_contract(info, impl.kkt_of(qp, sol), impl.kkt_tolerance());
+    return stop(info.status);
   }
 };
 

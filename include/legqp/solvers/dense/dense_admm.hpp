@@ -61,7 +61,8 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
         m_(neq + nin + nv),
         llt_(nv),
         llt_pol_(nv),
-        ldlt_(nv) {
+        ldlt_(nv),
+        kkt_ws_(nv, neq, nin) {
     allocate(H0_, n_, n_);
     allocate(A0_, neq_, n_);
     allocate(C0_, nin_, n_);
@@ -100,6 +101,7 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
     C0_ = qp.C;
   }
   double objective_of(const Problem& qp, const Solution& sol) const noexcept { return objective(qp, sol.x); }
+  KktResidual kkt_of(const Problem& qp, const Solution& sol) noexcept { return kkt_residual(qp, sol, kkt_ws_); }
 
   bool convex() noexcept {
     if (n_ == 0) return true;
@@ -432,6 +434,7 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
   BigMat<NG, NV> G_, W_;
   Eigen::LLT<BigMat<NV, NV>> llt_, llt_pol_;
   Eigen::LDLT<BigMat<NV, NV>> ldlt_;
+  DenseKktWorkspace<NV, NEQ, NIN> kkt_ws_;
   BigVec<NV> d_, q_, x_, x_prev_, xt_, gx_, tn_, tn2_, colnorm_;
   BigVec<NM> e_, lo_, hi_, rho_v_, z_, z_prev_, y_, y_prev_, cx_, dy_, tm_, target_, rho_p_, rownorm_;
   IVec<NM> kind_, act_;

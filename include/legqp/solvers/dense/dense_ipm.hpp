@@ -41,7 +41,8 @@ class DenseIpm {
 
   explicit DenseIpm(int nv = NV, int neq = NEQ, int nin = NIN,
                     const IpmSettings& s = IpmSettings::for_mode(IpmMode::kSpeed))
-      : settings_(s), nv_(size_or(NV, nv)), neq_(size_or(NEQ, neq)), nin_(size_or(NIN, nin)) {
+      : settings_(s), nv_(size_or(NV, nv)), neq_(size_or(NEQ, neq)), nin_(size_or(NIN, nin)),
+        kkt_ws_(nv_, neq_, nin_) {
     nh_ = nv_ + nin_;
     allocate(x_, nv_);
     allocate(dx_, nv_);
@@ -124,14 +125,17 @@ class DenseIpm {
     Status st = detail::mehrotra_loop(*this, settings_, clock, info);
     write_solution(qp, sol);
     info.objective = objective(qp, sol.x);
-    compute_kkt(qp, sol, info);
     if (st == Status::kSolved && !sol.all_finite()) st = Status::kNumericalFailure;
     if ((st == Status::kMaxIterations || st == Status::kNumericalFailure) && looks_infeasible())
       st = Status::kPrimalInfeasible;
     info.status = st;
+    apply_contract(info, kkt_residual(qp, sol, kkt_ws_), kkt_tolerance());
     info.solve_time_s = clock.elapsed();
     return info;
   }
+
+  /// The status contract's tolerances: the settings' four residual tolerances.
+  [[nodiscard]] KktTolerance kkt_tolerance() const noexcept { return settings_.kkt_tolerance(); }
 
  private:
   template <class E>
@@ -597,28 +601,6 @@ class DenseIpm {
     }
   }
 
-  // The shared residual where it is allocation-free (every block fixed-size); otherwise the solver's own
-  // residuals, which are those of the original problem too (eliminated bounds aside).
-  static constexpr bool kFixedStorage =
-      kFitsFixed<NV, NV> && kFitsFixed<NEQ, NV> && kFitsFixed<NIN, NV> && NEQ != Dynamic && NIN != Dynamic;
-
-  void compute_kkt(const Problem& qp, const Solution& sol, SolveInfo& info) noexcept {
-    if constexpr (kFixedStorage) {
-      const KktResidual res = kkt_residual(qp, sol);
-      info.res_stat = res.stat;
-      info.res_eq = res.eq;
-      info.res_ineq = res.ineq;
-      info.res_comp = res.comp;
-    } else {
-      (void)qp;
-      (void)sol;
-      info.res_stat = res_stat_;
-      info.res_eq = res_eq_;
-      info.res_ineq = res_ineq_;
-      info.res_comp = res_comp_;
-    }
-  }
-
   SolveInfo finish_invalid(Solution& sol, SolveInfo& info, const Stopwatch& clock) noexcept {
     sol.x.setZero();
     sol.y.setZero();
@@ -632,6 +614,7 @@ class DenseIpm {
 
   IpmSettings settings_;
   int nv_, neq_, nin_, nh_ = 0;
+  DenseKktWorkspace<NV, NEQ, NIN> kkt_ws_;
   const Problem* qp_ = nullptr;
   BigVec<NV> x_, dx_, rg_, gt_, tmp_, gtil_, sx_, fixed_, xfix_;
   BigVec<NEQ> y_, dy_, re_, etmp_, sy_, rho_e_;

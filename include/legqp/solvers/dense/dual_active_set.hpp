@@ -46,6 +46,9 @@ struct DualActiveSetSettings {
   /// A change in which variables are fixed is detected and refactorises.
   bool reuse_matrices = false;
   double time_budget_s = 0.0;  ///< wall-time budget, 0 = none (DAQP HEAD time_limit, 0 = none)
+  /// legqp's status contract: kSolved only when all four KKT residuals of the problem are within this
+  /// (DAQP has no such test; a point outside it is kSolvedInaccurate).
+  double kkt_tol = 1e-6;
 };
 
 /// \brief DAQP-class dual active-set solver for `DenseQp<NV, NEQ, NIN>`.
@@ -107,6 +110,8 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>>
   SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
     return this->run(qp, sol, ws, settings_);
   }
+  /// The status contract's tolerances: `kkt_tol` for all four residuals.
+  [[nodiscard]] KktTolerance kkt_tolerance() const noexcept { return KktTolerance::uniform(settings_.kkt_tol); }
 
  private:
   // ---- factorisation -------------------------------------------------------------------------------------

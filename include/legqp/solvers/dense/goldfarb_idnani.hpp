@@ -50,6 +50,9 @@ struct GoldfarbIdnaniSettings {
   /// is_inverse_provided_) and, with WarmStart::kPrimalDual, the J, R of the last active set. Only g, b and the
   /// bounds are then read and validated; a change in which variables are fixed is detected and refactorises.
   bool reuse_matrices = false;
+  /// legqp's status contract: kSolved only when all four KKT residuals of the problem are within this
+  /// (eiquadprog has no such test; a point outside it is kSolvedInaccurate).
+  double kkt_tol = 1e-6;
 };
 
 /// \brief Goldfarb-Idnani dual active-set solver for `DenseQp<NV, NEQ, NIN>` (H positive definite).
@@ -108,6 +111,8 @@ class GoldfarbIdnani<DenseQp<NV, NEQ, NIN>>
   SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
     return this->run(qp, sol, ws, settings_);
   }
+  /// The status contract's tolerances: `kkt_tol` for all four residuals.
+  [[nodiscard]] KktTolerance kkt_tolerance() const noexcept { return KktTolerance::uniform(settings_.kkt_tol); }
 
  private:
   // H (+ shift) = Rc' Rc; J0 = Rc^{-1} (so that J0 J0' = H^{-1}).

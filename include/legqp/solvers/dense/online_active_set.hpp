@@ -83,6 +83,9 @@ struct OnlineActiveSetSettings {
   InitialStatus initial_status_bounds = InitialStatus::kLower;  ///< (qpOASES ST_LOWER; MPC ST_INACTIVE)
   int num_refinement_steps = 1;           ///< iterative refinement of each step (qpOASES 1; MPC 0)
   double eps_iter_ref = 1e2 * kEps;       ///< refinement stops below this relative residual (qpOASES epsIterRef 1e2 EPS)
+  /// legqp's status contract: kSolved only when all four KKT residuals of the problem are within this (qpOASES
+  /// has no such test; a point outside it is kSolvedInaccurate).
+  double kkt_tol = 1e-6;
 
   static constexpr double kEps = std::numeric_limits<double>::epsilon();
 
@@ -144,7 +147,8 @@ class OnlineActiveSet {
   static constexpr bool kHasEq = NEQ != 0, kHasIneq = NIN != 0;
 
   explicit OnlineActiveSet(int nv = NV, int neq = NEQ, int nin = NIN, const Settings& settings = {})
-      : settings_(settings), n_(size_or(NV, nv)), neq_(size_or(NEQ, neq)), nin_(size_or(NIN, nin)) {
+      : settings_(settings), n_(size_or(NV, nv)), neq_(size_or(NEQ, neq)), nin_(size_or(NIN, nin)),
+        kkt_ws_(n_, neq_, nin_) {
     m_ = neq_ + nin_ + n_;
     allocate(H_, n_, n_);
     allocate(A_, neq_, n_);
@@ -167,6 +171,9 @@ class OnlineActiveSet {
   [[nodiscard]] bool has_hot_start() const noexcept { return hot_; }
   /// Size of the working set after the last solve.
   [[nodiscard]] int working_set_size() const noexcept { return k_; }
+
+  /// The status contract's tolerances: `kkt_tol` for all four residuals.
+  [[nodiscard]] KktTolerance kkt_tolerance() const noexcept { return KktTolerance::uniform(settings_.kkt_tol); }
 
   SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
     clock_.restart();
@@ -966,7 +973,8 @@ class OnlineActiveSet {
     }
     info.status = st;
     if (legqp::all_finite(sol.x)) info.objective = objective(qp, sol.x);
-    hot_ = st == Status::kSolved;
+    hot_ = st == Status::kSolved;  // the working set is the method's own, whatever the contract says below
+    if (write) apply_contract(info, kkt_residual(qp, sol, kkt_ws_), kkt_tolerance());
     info.solve_time_s = clock_.elapsed();
     info_ = nullptr;
     return info;
@@ -974,6 +982,7 @@ class OnlineActiveSet {
 
   Settings settings_;
   int n_, neq_, nin_, m_ = 0;
+  DenseKktWorkspace<NV, NEQ, NIN> kkt_ws_;
   int k_ = 0, nz_ = 0;
   int iter_ = 0, max_iter_ = 0, zero_steps_ = 0;
   double eps_reg_ = 0.0, hnorm_ = 0.0, far_ = kInf, far_used_ = 0.0, pending_lam_ = 0.0;

@@ -79,6 +79,10 @@ struct ProxAlmSettings {
   double eps_duality_gap_rel = 0.0;   ///< (ProxQP 0)
   double time_budget_s = 0.0;         ///< wall-time budget of one solve, 0 = none (ProxQP has none, proxsuite#226)
   ProxAlmBackend backend = ProxAlmBackend::kAutomatic;  ///< (ProxQP dense_backend_choice Automatic)
+  /// legqp's status contract: kSolved only when all four KKT residuals of the problem are within this. When
+  /// ProxQP's own test passes short of it the outer loop goes on for up to 10 more rounds, then returns the
+  /// point as kSolvedInaccurate.
+  double kkt_tol = 1e-6;
 };
 
 namespace detail {
@@ -112,7 +116,8 @@ class ProxAlm {
         n_(size_or(NV, nv)),
         neq_(size_or(NEQ, neq)),
         nin_(size_or(NIN, nin)),
-        llt_(size_or(NV, nv)) {
+        llt_(size_or(NV, nv)),
+        kkt_ws_(n_, neq_, nin_) {
     const int nk = n_ + neq_ + nin_;
     for (auto* v : {&x_, &xe_, &grad_, &dx_, &zb_, &zbe_, &hdx_, &hx_, &tmp_n_}) allocate(*v, n_);
     for (auto* v : {&y_, &ye_, &ax_, &adx_}) allocate(*v, neq_);
@@ -142,6 +147,9 @@ class ProxAlm {
   [[nodiscard]] double mu_eq() const noexcept { return mu_eq_; }
   [[nodiscard]] double mu_in() const noexcept { return mu_in_; }
 
+  /// The status contract's tolerances: `kkt_tol` for all four residuals.
+  [[nodiscard]] KktTolerance kkt_tolerance() const noexcept { return KktTolerance::uniform(settings_.kkt_tol); }
+
   SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
     Stopwatch clock;
     SolveInfo info;
@@ -169,6 +177,7 @@ class ProxAlm {
     double eta_ext = eta_ext0;
     double eta_in = 1.0;
     double pri_prev = kInf, dua_prev = kInf;
+    int contract_rounds = 0;
     for (int it = 0; it < s.max_iter; ++it) {
       if (clock.exceeded(s.time_budget_s)) {
         info.status = Status::kTimeLimit;
@@ -187,8 +196,14 @@ class ProxAlm {
       if (pri <= s.eps_abs + s.eps_rel * pri_scale && dua <= s.eps_abs + s.eps_rel * dua_scale &&
           (!s.check_complementarity || comp <= s.eps_abs + s.eps_rel * std::max(pri_scale, dua_scale)) &&
           gap_ok(qp)) {
-        info.status = Status::kSolved;
-        return finish(qp, sol, info, clock, true);
+        // ProxQP's test passed; the contract also wants the KKT residual within kkt_tol. Short of it, go on
+        // iterating (the inner tolerance keeps falling) for a few more outer rounds before giving the point as
+        // it is (then kSolvedInaccurate).
+        write_point(sol);
+        if (kkt_tolerance().admits(kkt_residual(qp, sol, kkt_ws_)) || ++contract_rounds > kContractRounds) {
+          info.status = Status::kSolved;
+          return finish(qp, sol, info, clock, true);
+        }
       }
       info.iterations = it + 1;
       // Cold restart (ProxQP): stuck with stiff penalties -> loosen them.
@@ -629,17 +644,23 @@ class ProxAlm {
     return true;
   }
 
+  // The iterate as a solution: signed multipliers split into the two sides.
+  void write_point(Solution& sol) const noexcept {
+    sol.x = x_;
+    sol.y = y_;
+    sol.lam_ug = z_.cwiseMax(0.0);
+    sol.lam_lg = (-z_).cwiseMax(0.0);
+    sol.lam_ub = zb_.cwiseMax(0.0);
+    sol.lam_lb = (-zb_).cwiseMax(0.0);
+  }
+
   SolveInfo finish(const Problem& qp, Solution& sol, SolveInfo& info, const Stopwatch& clock,
                    bool write) noexcept {
     if (write) {
-      sol.x = x_;
-      sol.y = y_;
-      sol.lam_ug = z_.cwiseMax(0.0);
-      sol.lam_lg = (-z_).cwiseMax(0.0);
-      sol.lam_ub = zb_.cwiseMax(0.0);
-      sol.lam_lb = (-zb_).cwiseMax(0.0);
+      write_point(sol);
       if (info.status == Status::kSolved && !sol.all_finite()) info.status = Status::kNumericalFailure;
       if (legqp::all_finite(sol.x)) info.objective = objective(qp, sol.x);
+      apply_contract(info, kkt_residual(qp, sol, kkt_ws_), kkt_tolerance());
     } else if (info.status == Status::kPrimalInfeasible || info.status == Status::kDualInfeasible) {
       // Keep the last iterate for inspection; the status says it is not a solution.
       sol.x = x_;
@@ -654,6 +675,7 @@ class ProxAlm {
   int n_, neq_, nin_;
   int nact_ = 0;
   int inner_total_ = 0;
+  static constexpr int kContractRounds = 10;  // outer rounds past ProxQP's test while the contract is not met
   double rho_ = 0.0, mu_eq_ = 0.0, mu_in_ = 0.0, hnorm_ = 0.0;
   bool have_mu_ = false, factored_ = false;
   SolveInfo* info_ = nullptr;
@@ -664,6 +686,7 @@ class ProxAlm {
   BigMat<NK, NK> L_;
   BigMat<NV, NV> M_, AtA_;
   Eigen::LLT<BigMat<NV, NV>> llt_;
+  DenseKktWorkspace<NV, NEQ, NIN> kkt_ws_;
   bool primal_ = false, force_primal_dual_ = false, ata_ready_ = false;
   BigVec<NK> D_, work_, rhs_;
   detail::AlmIntVec<NIN> act_, fact_act_, rowmap_;

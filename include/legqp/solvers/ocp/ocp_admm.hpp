@@ -231,6 +231,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
 
   bool inputs_ok(const Problem& qp, const Solution&) const noexcept { return validate(qp) == Status::kSolved; }
   double objective_of(const Problem& qp, const Solution& sol) const noexcept { return objective(qp, sol); }
+  KktResidual kkt_of(const Problem& qp, const Solution& sol) const noexcept { return kkt_residual(qp, sol); }
 
   // ---- setup: change detection, convexity, Ruiz scaling ----------------------------------------------------
 

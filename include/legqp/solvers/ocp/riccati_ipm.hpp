@@ -318,17 +318,16 @@ class RiccatiIpm {
     Status st = detail::mehrotra_loop(*this, settings_, clock, info);
     write_solution(qp, sol);
     info.objective = objective(qp, sol);
-    const KktResidual res = kkt_residual(qp, sol);
-    info.res_stat = res.stat;
-    info.res_eq = res.eq;
-    info.res_ineq = res.ineq;
-    info.res_comp = res.comp;
     if (st == Status::kSolved && !sol.all_finite()) st = Status::kNumericalFailure;
     if (st != Status::kSolved && looks_infeasible()) st = Status::kPrimalInfeasible;
     info.status = st;
+    apply_contract(info, kkt_residual(qp, sol), kkt_tolerance());
     info.solve_time_s = clock.elapsed();
     return info;
   }
+
+  /// The status contract's tolerances: the settings' four residual tolerances.
+  [[nodiscard]] KktTolerance kkt_tolerance() const noexcept { return settings_.kkt_tolerance(); }
 
  private:
   using Work = StageArray<Layout, detail::RiccatiIpmStage>;

@@ -27,7 +27,7 @@ class DasDriver {
   using Sol = DenseSolution<NV, NEQ, NIN>;
 
  protected:
-  DasDriver(int nv, int neq, int nin, int keep_cap) : red_(nv, neq, nin) {
+  DasDriver(int nv, int neq, int nin, int keep_cap) : red_(nv, neq, nin), kkt_ws_(nv, neq, nin) {
     allocate(x_, nv);
     allocate(xc_, nv);
     allocate(dxp_, nv);
@@ -38,7 +38,7 @@ class DasDriver {
     das_allocate_idx(keep_side_, keep_cap);
   }
 
-  /// The shared solve; `set` needs reuse_matrices and eta_prox.
+  /// The shared solve; `set` needs reuse_matrices, eta_prox and kkt_tol.
   template <class Settings>
   SolveInfo run(const Qp& qp, Sol& sol, WarmStart ws, const Settings& set) noexcept {
     Derived& self = static_cast<Derived&>(*this);
@@ -46,6 +46,10 @@ class DasDriver {
     SolveInfo info;
     iters_ = 0;
     const bool reuse = set.reuse_matrices && factored_;
+    if (!sizes_match(qp, sol)) {
+      info.status = Status::kInvalidInput;
+      return finish(info, sw);
+    }
     info.status = Reduced::check(qp, reuse);
     if (info.status != Status::kSolved) return finish(info, sw);
     const bool rebuilt = red_.build(qp, reuse);
@@ -105,7 +109,19 @@ class DasDriver {
     if (st == Status::kSolved && !sol.all_finite()) st = Status::kNumericalFailure;
     info.status = st;
     info.objective = red_.objective(x_);
+    apply_contract(info, kkt_residual(qp, sol, kkt_ws_), KktTolerance::uniform(set.kkt_tol));
     return finish(info, sw);
+  }
+
+  // A problem or solution of another size than the one this object was built for is a caller's mistake that
+  // must not reach the fixed-size loops.
+  [[nodiscard]] bool sizes_match(const Qp& qp, const Sol& sol) const noexcept {
+    const Eigen::Index nv = kkt_ws_.grad.size(), neq = kkt_ws_.eq.size(), nin = kkt_ws_.cx.size();
+    return qp.nv() == nv && qp.neq() == neq && qp.nin() == nin && qp.H.rows() == nv && qp.H.cols() == nv &&
+           qp.A.rows() == neq && qp.A.cols() == nv && qp.C.rows() == nin && qp.C.cols() == nv &&
+           qp.ub.size() == nv && qp.lb.size() == nv && qp.ug.size() == nin && sol.x.size() == nv &&
+           sol.y.size() == neq && sol.lam_lg.size() == nin && sol.lam_ug.size() == nin && sol.lam_lb.size() == nv &&
+           sol.lam_ub.size() == nv;
   }
 
   static SolveInfo finish(SolveInfo& info, const Stopwatch& sw) noexcept {
@@ -129,6 +145,7 @@ class DasDriver {
   }
 
   Reduced red_;
+  DenseKktWorkspace<NV, NEQ, NIN> kkt_ws_;
   BigVec<NV> x_, xc_, dxp_, geff_, work_;  // point, proximal centre, step, effective gradient, scratch
   BigVec<das_add(NV, 1)> keep_mu_;
   DasIdx<das_add(NV, 1)> keep_con_, keep_side_;
