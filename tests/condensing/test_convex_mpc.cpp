@@ -40,6 +40,12 @@ void check_cycle(const legqp::MpcInput<10>& in, double f_sparse, const legqp::Ve
   EXPECT_NEAR(f, f_sparse, 1e-8 * std::abs(f_sparse));
   const auto res = legqp::kkt_residual(mpc->problem(), mpc->solution());
   EXPECT_LE(res.max(), 1e-8);
+  // The contract is judged on the sparse problem the user posed: res_* are its KKT residuals.
+  EXPECT_EQ(info.res_stat, res.stat);
+  EXPECT_EQ(info.res_eq, res.eq);
+  EXPECT_EQ(info.res_ineq, res.ineq);
+  EXPECT_EQ(info.res_comp, res.comp);
+  EXPECT_TRUE(mpc->solver().kkt_tolerance().admits(res));
   EXPECT_LT((mpc->first_forces() - u0_sparse).template lpNorm<Eigen::Infinity>(), 1e-4);
   EXPECT_EQ(mpc->first_forces(), mpc->solution().template stage<0>().u);
   EXPECT_EQ(mpc->predicted_state(10), mpc->solution().stages.terminal().x);

@@ -121,3 +121,27 @@ TEST(DenseReader, RejectsMalformedFile) {
   EXPECT_FALSE(legqp::io::read_dense_file(path, f, err));
   EXPECT_FALSE(err.empty());
 }
+
+// The status contract (docs/status.md): solved stays solved only within every tolerance; a residual above one
+// makes it solved_inaccurate, a non-finite one a numerical failure; other statuses pass through; res_* are set.
+TEST(StatusContract, ApplyContractKeepsSolvedOnlyWithinEveryTolerance) {
+  const legqp::KktTolerance tol{1e-6, 1e-8, 1e-8, 1e-8};
+  legqp::SolveInfo info;
+  info.status = legqp::Status::kSolved;
+  legqp::apply_contract(info, {1e-7, 1e-9, 0.0, 1e-9}, tol);
+  EXPECT_EQ(info.status, legqp::Status::kSolved);
+  EXPECT_EQ(info.res_stat, 1e-7);
+  EXPECT_EQ(info.res_comp, 1e-9);
+  legqp::apply_contract(info, {1e-7, 1e-9, 0.0, 2e-8}, tol);  // complementarity alone above its tolerance
+  EXPECT_EQ(info.status, legqp::Status::kSolvedInaccurate);
+  EXPECT_FALSE(info.ok());
+  EXPECT_TRUE(info.usable());
+  info.status = legqp::Status::kSolved;
+  legqp::apply_contract(info, {0.0, std::nan(""), 0.0, 0.0}, tol);
+  EXPECT_EQ(info.status, legqp::Status::kNumericalFailure);
+  EXPECT_FALSE(info.usable());
+  info.status = legqp::Status::kMaxIterations;
+  legqp::apply_contract(info, {0.0, 0.0, 0.0, 0.0}, tol);
+  EXPECT_EQ(info.status, legqp::Status::kMaxIterations);
+  EXPECT_EQ(legqp::to_string(legqp::Status::kSolvedInaccurate), "solved_inaccurate");
+}

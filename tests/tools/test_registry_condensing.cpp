@@ -8,9 +8,12 @@
 
 #include <cmath>
 #include <memory>
+#include <random>
 #include <string>
+#include <vector>
 
 #include "alloc_counter.hpp"
+#include "random_dense_qp.hpp"
 #include "io/ocp_json.hpp"
 #include "solver_registry.hpp"
 #include "test_paths.hpp"
@@ -218,3 +221,114 @@ TEST(ToolsCondensing, RefusesStructuresASolverCannotTake) {
 }
 
 }  // namespace
+
+// ---- The status contract across the registry (issue 14) ---------------------------------------------------------
+
+namespace {
+
+tools::ProblemInstance dense_instance(const std::string& name, legqp::io::DynamicDenseQp qp) {
+  auto f = std::make_shared<legqp::io::DenseFile>();
+  f->name = name;
+  f->qp = std::move(qp);
+  tools::ProblemInstance p;
+  p.path = p.name = name;
+  p.data = std::shared_ptr<const legqp::io::DenseFile>(std::move(f));
+  return p;
+}
+
+tools::ProblemInstance dense_file(const std::string& rel) {
+  tools::ProblemInstance p;
+  std::string err;
+  EXPECT_TRUE(tools::load_dense_instance(legqp::test::shared_path(rel), p, err)) << err;
+  return p;
+}
+
+// Convex problems, each with a finite optimum: the shared Maros files and condensed MPCs, random strictly convex
+// and degenerate ones (repeated rows, fixed variables, semidefinite H of random rank), a bounded LP, and a
+// semidefinite box QP.
+std::vector<tools::ProblemInstance> convex_dense_suite() {
+  std::vector<tools::ProblemInstance> out;
+  for (const char* m : {"CVXQP2_S", "DUAL4", "HS118", "HS21", "HS35", "HS51", "QAFIRO", "QPTEST"})
+    out.push_back(dense_file(std::string("data/maros/") + m + ".txt"));
+  for (const char* d : {"QUADMPC_N10", "QUADMPC_N20"}) out.push_back(dense_file(std::string("data/dense/") + d + ".txt"));
+  std::mt19937 rng(2026);
+  for (int t = 0; t < 24; ++t) {
+    const int n = 2 + static_cast<int>(rng() % 14), neq = static_cast<int>(rng() % (n / 2 + 1)),
+              nin = static_cast<int>(rng() % (2 * n));
+    legqp::io::DynamicDenseQp qp(n, neq, nin);
+    if (t % 2 == 0) {
+      legqp::test::random_qp(qp, rng);
+    } else {
+      legqp::test::random_degenerate_qp(qp, rng, t);
+    }
+    out.push_back(dense_instance("random" + std::to_string(t), std::move(qp)));
+  }
+  legqp::io::DynamicDenseQp lp(2, 0, 1);  // min -x1 - x2 s.t. x1 + 2 x2 <= 2, 0 <= x <= 1: optimum -1.5
+  lp.H.setZero();
+  lp.g << -1.0, -1.0;
+  lp.C << 1.0, 2.0;
+  lp.ug << 2.0;
+  lp.lb.setZero();
+  lp.ub.setOnes();
+  out.push_back(dense_instance("bounded_lp", std::move(lp)));
+  legqp::io::DynamicDenseQp box(2, 0, 0);  // min 1/2 x1^2 - x2 on [-1, 1]^2: H singular, optimum -1
+  box.H.setZero();
+  box.H(0, 0) = 1.0;
+  box.g << 0.0, -1.0;
+  box.lb.setConstant(-1.0);
+  box.ub.setConstant(1.0);
+  out.push_back(dense_instance("semidefinite_box", std::move(box)));
+  return out;
+}
+
+// What the contract promises at the defaults: solved means every KKT residual of the original problem within
+// the solver's tolerance (1e-6 or tighter for every registered solver at its defaults), never a NaN, and a
+// convex problem is never refused as not convex.
+void expect_contract(const std::string& solver, const std::string& problem, const tools::RunResult& r, int np) {
+  SCOPED_TRACE(testing::Message() << solver << " on " << problem << " np " << np);
+  EXPECT_NE(r.status, Status::kNotConvex);
+  EXPECT_NE(r.status, Status::kNotRun);
+  if (r.status == Status::kSolved) {
+    EXPECT_LE(r.kkt.max(), 1e-6) << "stat " << r.kkt.stat << " eq " << r.kkt.eq << " ineq " << r.kkt.ineq << " comp "
+                                 << r.kkt.comp;
+  }
+  if (r.status == Status::kSolvedInaccurate) EXPECT_GT(r.kkt.max(), 1e-8);  // nothing is downgraded below the IPMs'
+}
+
+}  // namespace
+
+TEST(StatusContract, EverySolverOnEveryProblemOfTheSuite) {
+  const auto suite = convex_dense_suite();
+  int solved = 0, runs = 0;
+  for (const auto& entry : tools::solver_registry()) {
+    if (entry.takes_dense) {
+      for (const auto& p : suite) {
+        std::string err;
+        auto run = entry.prepare(p, {}, err);
+        ASSERT_NE(run, nullptr) << entry.name << " " << p.name << ": " << err;
+        tools::RunResult r;
+        tools::time_solves(*run, 1, r);
+        expect_contract(entry.name, p.name, r, 0);
+        solved += r.status == Status::kSolved;
+        ++runs;
+      }
+    }
+    for (int n : {10, 20}) {
+      const auto p = load(n);
+      for (int np : {-1, 0, 1, n / 2}) {
+        tools::RunOptions o;
+        o.np = np;
+        std::string err;
+        auto run = entry.prepare(p, o, err);
+        if (!run) continue;  // a structure the solver does not take, or a level not compiled in
+        tools::RunResult r;
+        tools::time_solves(*run, 1, r);
+        expect_contract(entry.name, p.name, r, np);
+        solved += r.status == Status::kSolved;
+        ++runs;
+      }
+    }
+  }
+  // Most of them are solved outright (the ADMMs at OSQP's 1e-3 are the expected solved_inaccurate ones).
+  EXPECT_GT(solved, runs / 2) << solved << " of " << runs;
+}

@@ -53,7 +53,7 @@ inline void apply_contract(SolveInfo& info, const KktResidual& r, const KktToler
   info.res_ineq = r.ineq;
   info.res_comp = r.comp;
   if (info.status != Status::kSolved && info.status != Status::kSolvedInaccurate) return;
-  if (!(r.max() < kInf)) {
+  if (!std::isfinite(r.stat) || !std::isfinite(r.eq) || !std::isfinite(r.ineq) || !std::isfinite(r.comp)) {
     info.status = Status::kNumericalFailure;
   } else {
     info.status = tol.admits(r) ? Status::kSolved : Status::kSolvedInaccurate;
