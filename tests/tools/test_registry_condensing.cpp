@@ -332,3 +332,46 @@ TEST(StatusContract, EverySolverOnEveryProblemOfTheSuite) {
   // Most of them are solved outright (the ADMMs at OSQP's 1e-3 are the expected solved_inaccurate ones).
   EXPECT_GT(solved, runs / 2) << solved << " of " << runs;
 }
+
+// One limit for infinity (kInfBound = 1e20) in the readers and the solvers: a finite bound of 2e9 is a constraint
+// for every dense solver (it was once dropped at the solvers' old 1e9 limit), 1e20 is an absent side in both
+// file readers, and the OCP format's own +-1e9 marker still reads as infinite.
+TEST(StatusContract, OneLimitForInfinity) {
+  EXPECT_EQ(legqp::io::detail::to_inf(2e9), 2e9);
+  EXPECT_EQ(legqp::io::detail::to_inf(1e20), legqp::kInf);
+  EXPECT_EQ(legqp::io::detail::to_inf(-1e20), -legqp::kInf);
+  EXPECT_TRUE(legqp::finite_upper(2e9));
+  EXPECT_FALSE(legqp::finite_upper(1e20));
+  EXPECT_EQ(legqp::io::kOcpFileInfinity, 1e9);
+  legqp::io::DynamicDenseQp qp(1, 0, 1);  // min 1/2 1e-9 x^2 - 3 x s.t. x <= 2e9 (row) and x <= 2.5e9 (bound)
+  qp.H(0, 0) = 1e-9;
+  qp.g[0] = -3.0;
+  qp.C(0, 0) = 1.0;
+  qp.ug[0] = 2e9;
+  qp.ub[0] = 2.5e9;
+  const auto p = dense_instance("large_finite_bound", std::move(qp));
+  int usable_count = 0, dense_count = 0;
+  for (const auto& entry : tools::solver_registry()) {
+    dense_count += entry.takes_dense;
+    if (!entry.takes_dense) continue;
+    SCOPED_TRACE(entry.name);
+    std::string err;
+    auto run = entry.prepare(p, {}, err);
+    ASSERT_NE(run, nullptr) << err;
+    tools::RunResult r;
+    tools::time_solves(*run, 1, r);
+    const bool usable = r.status == Status::kSolved || r.status == Status::kSolvedInaccurate;
+    // At these magnitudes ADMM at OSQP's defaults runs out of its 4000 iterations, and the dense IPMs cannot
+    // meet the absolute tol_comp 1e-8 (the slack 2e9 - x is below the spacing of doubles at 2e9, 2.4e-7): both
+    // say max_iterations. Nobody may call the bound absent (primal_infeasible, or solved at -4.5e9).
+    if (!usable) {
+      EXPECT_EQ(r.status, Status::kMaxIterations);
+      continue;
+    }
+    ++usable_count;
+    // f(x) = 0.5e-9 x^2 - 3x at x = 2e9: -4e9 (at the unconstrained 3e9 it would be -4.5e9).
+    EXPECT_NEAR(r.objective, -4e9, 1e-3 * 4e9) << legqp::to_string(r.status);
+  }
+  EXPECT_GE(usable_count, 5);  // the four active-set entries and prox-alm
+  EXPECT_GE(dense_count, usable_count);
+}

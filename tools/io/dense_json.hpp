@@ -2,8 +2,8 @@
 // A dense QP as one JSON document (docs/formats.md, "dense QP JSON"): for recording the whole-body controller's
 // QPs of a closed-loop run one per line (legqp-walk --record-wbc) and reading them back. Fields: `format`
 // ("legqp-dense-qp-1"), `nv`, `neq`, `nin`, `H` (nv x nv, rows), `g`, `A` (neq x nv), `b`, `C` (nin x nv), `lg`,
-// `ug`, `lb`, `ub`; an infinite bound is written as +-kInfBound (1e9, where the solvers' infinity starts) and
-// read back as infinite.
+// `ug`, `lb`, `ub`; an infinite bound is written as +-kInfBound (1e20, the library's one limit for infinity)
+// and read back as infinite.
 
 #include <cmath>
 #include <nlohmann/json.hpp>

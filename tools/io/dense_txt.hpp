@@ -1,6 +1,6 @@
 #pragma once
 // Reader of the dense QP text format (../shared/data/maros/FORMAT.md) into a runtime-sized legqp::DenseQp.
-// Rows with l == u become equality rows (A x = b), the others inequality rows; |value| >= 1e20 is infinite.
+// Rows with l == u become equality rows (A x = b), the others inequality rows; |value| >= 1e20 (kInfBound) is infinite.
 
 #include <fstream>
 #include <sstream>
@@ -61,7 +61,7 @@ inline bool read_reals(std::istream& in, std::vector<double>& out, std::size_t n
   }
   return true;
 }
-inline double to_inf(double v) { return v >= 1e20 ? kInf : (v <= -1e20 ? -kInf : v); }
+inline double to_inf(double v) { return v >= kInfBound ? kInf : (v <= -kInfBound ? -kInf : v); }
 }  // namespace detail
 
 /// Reads a dense text QP file; false with a message on any malformed content.

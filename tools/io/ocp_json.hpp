@@ -34,6 +34,11 @@ inline bool read_json_file(const std::string& path, json& out, std::string& err)
   return true;
 }
 
+/// The reference OCP format's marker of an absent side (../shared/data/ocp/FORMAT.md: "Infinite bounds are written
+/// as +-1e9"): this reader turns a bound of that magnitude into +-infinity, and the writer writes +-infinity so.
+/// Everywhere else, the library's one limit `kInfBound` (1e20) holds.
+inline constexpr double kOcpFileInfinity = 1e9;
+
 namespace detail {
 inline bool get_number(const json& v, double& out) {
   if (!v.is_number()) return false;
@@ -128,7 +133,7 @@ bool read_indices(const json& j, const char* name, std::array<int, M>& idx, int 
   return true;
 }
 
-// Masked sides and +-1e9 markers become +-infinity.
+// Masked sides become +-infinity.
 template <class V>
 bool apply_mask(const json& j, const char* name, V& v, double inf_value, std::string& err) {
   if (!j.contains(name)) return true;  // no mask: every side is real
@@ -145,8 +150,8 @@ bool apply_mask(const json& j, const char* name, V& v, double inf_value, std::st
 template <class V>
 void mark_infinite(V& lo, V& hi) {
   for (int i = 0; i < static_cast<int>(lo.size()); ++i) {
-    if (lo[i] <= -kInfBound) lo[i] = -kInf;
-    if (hi[i] >= kInfBound) hi[i] = kInf;
+    if (lo[i] <= -kOcpFileInfinity) lo[i] = -kInf;
+    if (hi[i] >= kOcpFileInfinity) hi[i] = kInf;
   }
 }
 }  // namespace detail

@@ -9,6 +9,7 @@
 
 #include "legqp/core/numeric.hpp"
 #include "legqp/qp/ocp_qp.hpp"
+#include "ocp_json.hpp"  // kOcpFileInfinity
 
 namespace legqp::io {
 
@@ -30,12 +31,12 @@ nlohmann::json vector_json(const V& v) {
   for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
   return a;
 }
-/// A bound vector with its infinite entries written as +-kInfBound (the format's convention).
+/// A bound vector with its infinite entries written as +-1e9 (the reference format's marker, kOcpFileInfinity).
 template <class V>
 nlohmann::json bound_json(const V& v) {
   nlohmann::json a = nlohmann::json::array();
   for (Eigen::Index i = 0; i < v.size(); ++i)
-    a.push_back(v[i] >= kInfBound ? kInfBound : (v[i] <= -kInfBound ? -kInfBound : v[i]));
+    a.push_back(v[i] >= kInfBound ? kOcpFileInfinity : (v[i] <= -kInfBound ? -kOcpFileInfinity : v[i]));
   return a;
 }
 template <class V>

@@ -11,8 +11,11 @@ namespace legqp {
 /// The value legqp uses for an absent bound side.
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// Bounds at or beyond this magnitude are treated as absent (the peers' files write 1e9 or 1e20).
-inline constexpr double kInfBound = 1e9;
+/// The one limit for infinity: a bound at or beyond this magnitude is an absent side, in the solvers, the dense
+/// file formats and their readers (qpOASES' INFTY and the Maros-Meszaros format use the same 1e20). The reference
+/// OCP JSON format marks absent sides with +-1e9 instead; its reader (`io::kOcpFileInfinity`) turns those into
+/// +-infinity when it reads them.
+inline constexpr double kInfBound = 1e20;
 
 /// True when a lower bound value is a real constraint.
 constexpr bool finite_lower(double l) noexcept { return l > -kInfBound; }
