@@ -436,3 +436,112 @@ TEST(RiccatiIpmWarmStart, SpeedAbsSolvedFromAFarStartIsStationary) {
 }
 
 }  // namespace
+
+// ---- valid but hard data (issue 14's corpus): never an assertion, never a false "solved" ----------------------
+namespace {
+
+using LpLayout = legqp::UniformOcpLayout<4, 2, 2, 2, 2, 1, 0>;  // every input boxed, one general row per stage
+
+// A bounded LP: no Hessian at all, cost on the (boxed) inputs only, rows loose.
+OcpQp<LpLayout> bounded_lp() {
+  OcpQp<LpLayout> qp;
+  std::mt19937 rng(5u);
+  legqp::test::make_random(qp, rng, false);
+  legqp::for_each_stage(
+      [](int, auto& st) {
+        st.Q.setZero();
+        st.R.setZero();
+        st.S.setZero();
+        st.q.setZero();
+        for (int i = 0; i < st.r.size(); ++i) st.r[i] = (i % 2 ? 1.0 : -1.0);
+        for (int i = 0; i < st.lbu.size(); ++i) {
+          st.lbu[i] = -1.0;
+          st.ubu[i] = 1.0;
+        }
+        for (int i = 0; i < st.lg.size(); ++i) {
+          st.lg[i] = -legqp::kInf;
+          st.ug[i] = legqp::kInf;
+        }
+      },
+      qp.stages);
+  return qp;
+}
+
+enum class Expect { kFeasible, kInfeasible, kUnbounded };
+
+template <class L>
+void expect_honest(const OcpQp<L>& qp, Expect what, const char* name) {
+  for (IpmMode m : {IpmMode::kSpeedAbs, IpmMode::kSpeed, IpmMode::kBalance, IpmMode::kRobust}) {
+    SCOPED_TRACE(testing::Message() << name << " mode " << legqp::to_string(m));
+    RiccatiIpm<OcpQp<L>> solver(IpmSettings::for_mode(m));
+    OcpSolution<L> sol;
+    const auto info = solver.solve(qp, sol);
+    EXPECT_NE(info.status, Status::kInvalidInput);
+    EXPECT_NE(info.status, Status::kNotConvex);
+    if (info.usable()) EXPECT_TRUE(sol.all_finite());
+    if (info.ok()) EXPECT_TRUE(solver.kkt_tolerance().admits(legqp::kkt_residual(qp, sol)));
+    if (what != Expect::kFeasible) EXPECT_FALSE(info.usable()) << legqp::to_string(info.status);
+    if (what != Expect::kInfeasible) EXPECT_NE(info.status, Status::kPrimalInfeasible);
+  }
+}
+
+}  // namespace
+
+TEST(RiccatiIpmBadInput, ValidButHardDataGetsAnHonestStatus) {
+  std::mt19937 rng(41u);
+  OcpQp<SmallLayout> base;
+  make_random(base, rng, false);
+  {
+    auto qp = base;
+    qp.stage<2>().Q(0, 0) = 1e300;  // convex, absurdly stiff
+    expect_honest(qp, Expect::kFeasible, "Q 1e300");
+  }
+  {
+    auto qp = base;
+    qp.stage<1>().D(0, 1) = 1e300;
+    expect_honest(qp, Expect::kFeasible, "D 1e300");
+  }
+  {
+    auto qp = base;
+    qp.stage<3>().q[1] = 1e300;
+    expect_honest(qp, Expect::kFeasible, "q 1e300");
+  }
+  expect_honest(bounded_lp(), Expect::kFeasible, "bounded LP");
+  {
+    auto qp = bounded_lp();  // one input loses its box while its cost stays: unbounded below
+    qp.stage<1>().lbu[0] = -legqp::kInf;
+    qp.stage<1>().ubu[0] = legqp::kInf;
+    expect_honest(qp, Expect::kUnbounded, "unbounded LP");
+  }
+  {
+    auto qp = bounded_lp();  // a row asking for more than the boxes allow
+    auto& st = qp.stage<2>();
+    st.C.setZero();
+    st.D.setZero();
+    st.D(0, 0) = 1.0;
+    st.lg[0] = 2.0;
+    st.ug[0] = 3.0;
+    expect_honest(qp, Expect::kInfeasible, "infeasible row");
+  }
+}
+
+// The shared N = 10 problem, warm-started from its solution after a perturbation of 100 % (b_0 doubled): the
+// unsolved exits once took maxCoeff() of the terminal stage's empty multiplier vector (an Eigen assertion).
+TEST(RiccatiIpmBadInput, FarWarmStartOnTheSharedProblemDoesNotAssert) {
+  using L = legqp::io::MpcFileLayout<10>;
+  auto qp = std::make_unique<OcpQp<L>>();
+  std::string err;
+  legqp::io::json doc;
+  ASSERT_TRUE(legqp::io::read_json_file(legqp::test::shared_path("data/ocp/qp_N10.json"), doc, err)) << err;
+  ASSERT_TRUE(legqp::io::load_ocp_qp(doc, *qp, err)) << err;
+  for (IpmMode m : {IpmMode::kSpeedAbs, IpmMode::kSpeed, IpmMode::kBalance, IpmMode::kRobust}) {
+    auto solver = std::make_unique<RiccatiIpm<OcpQp<L>>>(IpmSettings::for_mode(m));
+    auto sol = std::make_unique<OcpSolution<L>>();
+    ASSERT_EQ(solver->solve(*qp, *sol).status, Status::kSolved);
+    auto far = std::make_unique<OcpQp<L>>(*qp);
+    far->stage<0>().b *= 2.0;
+    const auto info = solver->solve(*far, *sol, legqp::WarmStart::kPrimalDual);
+    EXPECT_NE(info.status, Status::kInvalidInput) << legqp::to_string(m);
+    if (info.ok()) EXPECT_LE(legqp::kkt_residual(*far, *sol).max(), 1e-6);
+  }
+}
