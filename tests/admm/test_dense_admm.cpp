@@ -224,3 +224,14 @@ TEST(DenseAdmmAllocation, RepeatedSolvesDoNotAllocate) {
 }
 
 }  // namespace
+
+// Caller mistakes: a solution of another size than the solver's is invalid_input, not an assertion.
+TEST(DenseAdmmBadInput, WrongSizesAreInvalidInput) {
+  DynQp qp(3, 1, 2);
+  qp.H.setIdentity();
+  DynSol wrong(2, 1, 2), one_block(3, 1, 2);
+  one_block.lam_ug.resize(1);
+  DenseAdmm<DynQp> admm(3, 1, 2);
+  EXPECT_EQ(admm.solve(qp, wrong).status, Status::kInvalidInput);
+  EXPECT_EQ(admm.solve(qp, one_block).status, Status::kInvalidInput);
+}

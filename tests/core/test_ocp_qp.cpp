@@ -140,6 +140,9 @@ TEST(StatusContract, ApplyContractKeepsSolvedOnlyWithinEveryTolerance) {
   legqp::apply_contract(info, {0.0, std::nan(""), 0.0, 0.0}, tol);
   EXPECT_EQ(info.status, legqp::Status::kNumericalFailure);
   EXPECT_FALSE(info.usable());
+  info.status = legqp::Status::kSolved;
+  legqp::apply_contract(info, {0.0, 0.0, 2e-2, 0.0}, tol);  // 2e6 times tol_ineq: no near-solution
+  EXPECT_EQ(info.status, legqp::Status::kNumericalFailure);
   info.status = legqp::Status::kMaxIterations;
   legqp::apply_contract(info, {0.0, 0.0, 0.0, 0.0}, tol);
   EXPECT_EQ(info.status, legqp::Status::kMaxIterations);

@@ -373,3 +373,14 @@ TEST(DenseIpmRandom, UnreachableToleranceIsNotANumericalFailure) {
     EXPECT_LE(legqp::kkt_residual(qp, sol).max(), 1e-6);
   }
 }
+
+// Caller mistakes: a solution of another size than the solver's is invalid_input, not an assertion.
+TEST(DenseIpmBadInput, WrongSizesAreInvalidInput) {
+  DynQp qp(3, 1, 2);
+  qp.H.setIdentity();
+  DynSol wrong(2, 1, 2), one_block(3, 1, 2);
+  one_block.lam_ub.resize(1);
+  DenseIpm<DynQp> ipm(3, 1, 2);
+  EXPECT_EQ(ipm.solve(qp, wrong).status, Status::kInvalidInput);
+  EXPECT_EQ(ipm.solve(qp, one_block).status, Status::kInvalidInput);
+}

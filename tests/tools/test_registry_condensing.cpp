@@ -375,3 +375,87 @@ TEST(StatusContract, OneLimitForInfinity) {
   EXPECT_GE(usable_count, 5);  // the four active-set entries and prox-alm
   EXPECT_GE(dense_count, usable_count);
 }
+
+// The bad-input corpus for every dense solver (issue 14): invalid data gets invalid_input, negative curvature
+// not_convex, infeasible and unbounded problems no usable status, absurd but valid magnitudes an honest status;
+// never an abort and never a usable point with a NaN.
+TEST(StatusContract, DenseBadInputCorpus) {
+  using Q = legqp::io::DynamicDenseQp;
+  auto base = [] {  // min 1/2 |x|^2 - x1 s.t. x1 + x2 <= 1, x2 = 0.25, -2 <= x <= 2
+    Q qp(2, 1, 1);
+    qp.H.setIdentity();
+    qp.g << -1.0, 0.0;
+    qp.A << 0.0, 1.0;
+    qp.b << 0.25;
+    qp.C << 1.0, 1.0;
+    qp.ug << 1.0;
+    qp.lb.setConstant(-2.0);
+    qp.ub.setConstant(2.0);
+    return qp;
+  };
+  enum class Want { kInvalid, kNotConvex, kNoSolution, kHonest };
+  struct Case {
+    std::string name;
+    Q qp;
+    Want want;
+  };
+  std::vector<Case> cases;
+  auto with = [&](const std::string& name, Want want, auto edit) {
+    Q qp = base();
+    edit(qp);
+    cases.push_back({name, std::move(qp), want});
+  };
+  const double nan = std::nan("");
+  with("nan_H", Want::kInvalid, [&](Q& q) { q.H(0, 1) = q.H(1, 0) = nan; });
+  with("nan_g", Want::kInvalid, [&](Q& q) { q.g[1] = nan; });
+  with("nan_A", Want::kInvalid, [&](Q& q) { q.A(0, 0) = nan; });
+  with("nan_b", Want::kInvalid, [&](Q& q) { q.b[0] = nan; });
+  with("nan_C", Want::kInvalid, [&](Q& q) { q.C(0, 1) = nan; });
+  with("nan_ug", Want::kInvalid, [&](Q& q) { q.ug[0] = nan; });
+  with("nan_lb", Want::kInvalid, [&](Q& q) { q.lb[0] = nan; });
+  with("inf_H", Want::kInvalid, [&](Q& q) { q.H(0, 0) = legqp::kInf; });
+  with("inf_g", Want::kInvalid, [&](Q& q) { q.g[0] = -legqp::kInf; });
+  with("inf_C", Want::kInvalid, [&](Q& q) { q.C(0, 0) = legqp::kInf; });
+  with("crossed_row", Want::kInvalid, [&](Q& q) { q.lg[0] = 2.0; });
+  with("crossed_box", Want::kInvalid, [&](Q& q) { q.lb[1] = 3.0; });
+  with("asymmetric_H", Want::kInvalid, [&](Q& q) { q.H(0, 1) = 0.5; });
+  with("indefinite_diag", Want::kNotConvex, [&](Q& q) { q.H << 0.02, 0.0, 0.0, -2.0; });
+  with("indefinite_full", Want::kNotConvex, [&](Q& q) { q.H << 1.0, 2.0, 2.0, 1.0; });
+  with("infeasible_row", Want::kNoSolution, [&](Q& q) { q.lg[0] = 5.0, q.ug[0] = 6.0; });
+  with("infeasible_eq", Want::kNoSolution, [&](Q& q) { q.b[0] = 3.0; });
+  with("unbounded_lp", Want::kNoSolution, [&](Q& q) {  // min x1 s.t. x1 + x2 <= 1, x2 = 0.25, x free
+    q.H.setZero();
+    q.g << 1.0, 0.0;
+    q.lb.setConstant(-legqp::kInf);
+    q.ub.setConstant(legqp::kInf);
+  });
+  with("H_1e300", Want::kHonest, [&](Q& q) { q.H(1, 1) = 1e300; });
+  with("g_1e300", Want::kHonest, [&](Q& q) { q.g[0] = 1e300; });
+  with("C_1e300", Want::kHonest, [&](Q& q) { q.C(0, 1) = 1e300, q.b[0] = 0.0; });  // feasible: x2 = 0
+  with("C_1e300_infeasible", Want::kNoSolution, [&](Q& q) { q.C(0, 1) = 1e300; });  // x1 <= 1 - 2.5e299
+  with("b_1e300", Want::kNoSolution, [&](Q& q) { q.b[0] = 1e300; });               // x2 = 1e300 outside its box
+  with("bounds_1e300_absent", Want::kHonest, [&](Q& q) { q.ub.setConstant(1e300); });
+  for (const auto& c : cases) {
+    const auto p = dense_instance(c.name, c.qp);
+    for (const auto& entry : tools::solver_registry()) {
+      if (!entry.takes_dense) continue;
+      SCOPED_TRACE(testing::Message() << entry.name << " on " << c.name);
+      std::string err;
+      auto run = entry.prepare(p, {}, err);
+      ASSERT_NE(run, nullptr) << err;
+      tools::RunResult r;
+      tools::time_solves(*run, 1, r);
+      const bool usable = r.status == Status::kSolved || r.status == Status::kSolvedInaccurate;
+      switch (c.want) {
+        case Want::kInvalid: EXPECT_EQ(r.status, Status::kInvalidInput) << legqp::to_string(r.status); break;
+        case Want::kNotConvex: EXPECT_EQ(r.status, Status::kNotConvex) << legqp::to_string(r.status); break;
+        case Want::kNoSolution: EXPECT_FALSE(usable) << legqp::to_string(r.status); break;
+        case Want::kHonest:
+          EXPECT_NE(r.status, Status::kPrimalInfeasible);
+          EXPECT_NE(r.status, Status::kInvalidInput);
+          break;
+      }
+      if (r.status == Status::kSolved) EXPECT_LE(r.kkt.max(), 1e-6);
+    }
+  }
+}

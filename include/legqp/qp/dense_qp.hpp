@@ -88,6 +88,17 @@ double objective(const DenseQp<NV, NEQ, NIN>& qp, const Eigen::MatrixBase<Derive
   return 0.5 * quad + qp.g.dot(x);
 }
 
+/// True when every block of `qp` and `sol` has the sizes of a problem with n variables, neq equality rows and nin
+/// inequality rows (a caller's mismatch must not reach a solver's loops).
+template <int NV, int NEQ, int NIN>
+bool sizes_match(const DenseQp<NV, NEQ, NIN>& qp, const DenseSolution<NV, NEQ, NIN>& sol, Eigen::Index n,
+                 Eigen::Index neq, Eigen::Index nin) noexcept {
+  return qp.H.rows() == n && qp.H.cols() == n && qp.g.size() == n && qp.A.rows() == neq && qp.A.cols() == n &&
+         qp.b.size() == neq && qp.C.rows() == nin && qp.C.cols() == n && qp.lg.size() == nin &&
+         qp.ug.size() == nin && qp.lb.size() == n && qp.ub.size() == n && sol.x.size() == n && sol.y.size() == neq &&
+         sol.lam_lg.size() == nin && sol.lam_ug.size() == nin && sol.lam_lb.size() == n && sol.lam_ub.size() == n;
+}
+
 /// Checks a dense QP's data: finite H, g, A, b, C; ordered, NaN-free bounds; H symmetric to 1e-9 relative.
 template <int NV, int NEQ, int NIN>
 Status validate(const DenseQp<NV, NEQ, NIN>& qp) noexcept {
@@ -98,7 +109,8 @@ Status validate(const DenseQp<NV, NEQ, NIN>& qp) noexcept {
     if (qp.lg[i] >= kInfBound || qp.ug[i] <= -kInfBound) return Status::kInvalidInput;
   for (int i = 0; i < qp.nv(); ++i)
     if (qp.lb[i] >= kInfBound || qp.ub[i] <= -kInfBound) return Status::kInvalidInput;
-  const double scale = 1.0 + qp.H.cwiseAbs().maxCoeff();
+  if (qp.H.rows() != qp.nv() || qp.H.cols() != qp.nv()) return Status::kInvalidInput;
+  const double scale = 1.0 + (qp.nv() > 0 ? qp.H.cwiseAbs().maxCoeff() : 0.0);  // maxCoeff of an empty H asserts
   for (int j = 0; j < qp.nv(); ++j)
     for (int i = 0; i < j; ++i)
       if (std::abs(qp.H(i, j) - qp.H(j, i)) > 1e-9 * scale) return Status::kInvalidInput;

@@ -45,16 +45,24 @@ struct KktTolerance {
   }
 };
 
+/// A point whose method says solved but whose KKT residual is more than this many times a tolerance is no
+/// inaccurate solution (a row violated by 1e299 after rounding fooled an exit test): a numerical failure.
+inline constexpr double kInaccurateLimit = 1e6;
+
 /// \brief The status contract in one place: writes `r` into `info.res_*` and keeps `kSolved` only when `tol` admits
-/// `r` (otherwise `kSolvedInaccurate`; a non-finite residual is a numerical failure). Other statuses pass through.
+/// `r`; otherwise `kSolvedInaccurate`, or `kNumericalFailure` for a non-finite residual or one beyond
+/// `kInaccurateLimit` times its tolerance. Other statuses pass through.
 inline void apply_contract(SolveInfo& info, const KktResidual& r, const KktTolerance& tol) noexcept {
   info.res_stat = r.stat;
   info.res_eq = r.eq;
   info.res_ineq = r.ineq;
   info.res_comp = r.comp;
   if (info.status != Status::kSolved && info.status != Status::kSolvedInaccurate) return;
-  if (!std::isfinite(r.stat) || !std::isfinite(r.eq) || !std::isfinite(r.ineq) || !std::isfinite(r.comp)) {
-    info.status = Status::kNumericalFailure;
+  const KktTolerance far{kInaccurateLimit * tol.stat, kInaccurateLimit * tol.eq, kInaccurateLimit * tol.ineq,
+                         kInaccurateLimit * tol.comp};
+  if (!std::isfinite(r.stat) || !std::isfinite(r.eq) || !std::isfinite(r.ineq) || !std::isfinite(r.comp) ||
+      !far.admits(r)) {
+    info.status = Status::kNumericalFailure;  // no near-solution: the method's own test was fooled by rounding
   } else {
     info.status = tol.admits(r) ? Status::kSolved : Status::kSolvedInaccurate;
   }

@@ -77,8 +77,7 @@ class DenseIpm {
   SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
     Stopwatch clock;
     SolveInfo info;
-    if (qp.nv() != nv_ || qp.neq() != neq_ || qp.nin() != nin_ || sol.x.size() != nv_ || sol.y.size() != neq_ ||
-        sol.lam_lg.size() != nin_) {
+    if (!sizes_match(qp, sol, nv_, neq_, nin_)) {
       info.status = Status::kInvalidInput;
       info.solve_time_s = clock.elapsed();
       return info;

@@ -141,15 +141,18 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>>
     return side == int(detail::DasSide::kLower) ? red_.lower(con) : red_.upper(con);
   }
 
-  enum class AddResult { kOk, kSingular, kZeroRow };
+  // kIllScaled: the row is not zero in the free variables, only its image under R^{-T} vanishes (an H entry of
+  // 1e300, say): a numerical failure, not a certificate of infeasibility.
+  enum class AddResult { kOk, kSingular, kZeroRow, kIllScaled };
 
   // Appends constraint con with the given side and starting multiplier; updates L D L'.
   AddResult add_slot(int con, detail::DasSide side, double lam0) noexcept {
     const int n = red_.nf(), q = q_;
     red_.row(con, tmp_);
+    const double raw = tmp_.head(n).norm();
     R_.topLeftCorner(n, n).transpose().template triangularView<Eigen::Lower>().solveInPlace(tmp_.head(n));
     const double nrm = tmp_.head(n).norm();
-    if (!(nrm > settings_.zero_tol)) return AddResult::kZeroRow;
+    if (!(nrm > settings_.zero_tol)) return raw > settings_.zero_tol ? AddResult::kIllScaled : AddResult::kZeroRow;
     MwT_.col(q).head(n) = tmp_.head(n) / nrm;
     const double dnew = ldl_row(q);
     D_[q] = dnew;
@@ -399,6 +402,7 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>>
       const bool imm = red_.immutable(k);
       const AddResult r = add_slot(k, imm ? detail::DasSide::kEqual : side, 0.0);
       if (r == AddResult::kZeroRow) return Status::kPrimalInfeasible;  // violated row with no free variable in it
+      if (r == AddResult::kIllScaled) return Status::kNumericalFailure;
       dW_[q_ - 1] = slot_bound(k, imm ? int(detail::DasSide::kLower) : int(side)) / wnorm_[q_ - 1] +
                     MwT_.col(q_ - 1).head(n).dot(v_.head(n));
       if (r == AddResult::kSingular) {

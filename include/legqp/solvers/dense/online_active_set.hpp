@@ -83,6 +83,10 @@ struct OnlineActiveSetSettings {
   InitialStatus initial_status_bounds = InitialStatus::kLower;  ///< (qpOASES ST_LOWER; MPC ST_INACTIVE)
   int num_refinement_steps = 1;           ///< iterative refinement of each step (qpOASES 1; MPC 0)
   double eps_iter_ref = 1e2 * kEps;       ///< refinement stops below this relative residual (qpOASES epsIterRef 1e2 EPS)
+  /// legqp, not qpOASES: test H for negative curvature (a Cholesky of H + 1e-10 scale I) whenever the matrices
+  /// change, so that an indefinite H is kNotConvex even where the solution sits at a vertex (qpOASES tests curvature
+  /// on its working set's null space only). Costs n^3/3 flops per new H.
+  bool check_convexity = true;
   /// legqp's status contract: kSolved only when all four KKT residuals of the problem are within this (qpOASES
   /// has no such test; a point outside it is kSolvedInaccurate).
   double kkt_tol = 1e-6;
@@ -154,6 +158,7 @@ class OnlineActiveSet {
     allocate(A_, neq_, n_);
     allocate(C_, nin_, n_);
     allocate(Q_, n_, n_);
+    allocate(psd_, n_, n_);
     allocate(T_, n_, n_);
     allocate(R_, n_, n_);
     for (auto* v : {&x_, &dx_, &gc_, &gt_, &dg_, &t1_, &t2_, &u_, &w_, &lam_, &dlam_, &rb_, &xprev_, &res_g_, &rb_corr_,
@@ -192,6 +197,10 @@ class OnlineActiveSet {
       A_ = qp.A;
       C_ = qp.C;
       for (int i = 0; i < m_; ++i) rnorm_[i] = row_norm1(i);
+      if (settings_.check_convexity && !hessian_convex()) {
+        hot_ = false;
+        return finish(qp, sol, Status::kNotConvex, false);
+      }
     }
     far_ = settings_.enable_far_bounds ? settings_.initial_far_bounds : kInf;
     set_targets(qp, qp.g);
@@ -380,6 +389,28 @@ class OnlineActiveSet {
       R_.col(j).segment(j + 1, n_ - j - 1).setZero();
     }
     if (info_) ++info_->factorizations;
+    return true;
+  }
+  // Whole-H convexity test, once per new H: Cholesky of H + delta I (delta = 1e-10 max(1, max |H_ii|)); a pivot
+  // below -eps_nzc_tests * scale is negative curvature. The homotopy tests curvature only on the null space of its
+  // working set, so without this an indefinite H whose solution sits at a vertex came back solved.
+  bool hessian_convex() noexcept {
+    const int n = n_;
+    if (n == 0) return true;
+    psd_ = H_;
+    double scale = 1.0;
+    for (int j = 0; j < n; ++j) scale = std::max(scale, std::abs(psd_(j, j)));
+    psd_.diagonal().array() += 1e-10 * scale;
+    const double neg = settings_.eps_nzc_tests * scale;
+    for (int j = 0; j < n; ++j) {
+      const double d = psd_(j, j);
+      if (!(d >= -neg)) return false;  // NaN too
+      const int r = n - j - 1;
+      if (d <= 1e-14 * scale || r == 0) continue;  // a zero direction of a semidefinite H: nothing to eliminate
+      psd_.col(j).tail(r) /= std::sqrt(d);
+      for (int c = 0; c < r; ++c)
+        psd_.col(j + 1 + c).tail(r - c) -= psd_(j + 1 + c, j) * psd_.col(j).tail(r - c);
+    }
     return true;
   }
   // A pivot of Z'HZ this far below zero is negative curvature, which regularisation must not hide.
@@ -972,7 +1003,7 @@ class OnlineActiveSet {
       sol.x = x_;  // last iterate, for inspection; the status says it is not a solution
     }
     info.status = st;
-    if (legqp::all_finite(sol.x)) info.objective = objective(qp, sol.x);
+    if (write && legqp::all_finite(sol.x)) info.objective = objective(qp, sol.x);  // sizes checked when write
     hot_ = st == Status::kSolved;  // the working set is the method's own, whatever the contract says below
     if (write) apply_contract(info, kkt_residual(qp, sol, kkt_ws_), kkt_tolerance());
     info.solve_time_s = clock_.elapsed();
@@ -990,7 +1021,7 @@ class OnlineActiveSet {
   Stopwatch clock_;
   SolveInfo* info_ = nullptr;
 
-  BigMat<NV, NV> H_, Q_, T_, R_;
+  BigMat<NV, NV> H_, Q_, T_, R_, psd_;
   BigMat<NEQ, NV> A_;
   BigMat<NIN, NV> C_;
   BigVec<NV> x_, dx_, gc_, gt_, dg_, t1_, t2_, u_, w_, lam_, dlam_, rb_, xprev_, res_g_, rb_corr_, corr_x_, corr_l_;

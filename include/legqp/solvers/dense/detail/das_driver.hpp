@@ -46,7 +46,8 @@ class DasDriver {
     SolveInfo info;
     iters_ = 0;
     const bool reuse = set.reuse_matrices && factored_;
-    if (!sizes_match(qp, sol)) {
+    // A problem or solution of another size than the one this object was built for must not reach the loops.
+    if (!sizes_match(qp, sol, kkt_ws_.grad.size(), kkt_ws_.eq.size(), kkt_ws_.cx.size())) {
       info.status = Status::kInvalidInput;
       return finish(info, sw);
     }
@@ -111,17 +112,6 @@ class DasDriver {
     info.objective = red_.objective(x_);
     apply_contract(info, kkt_residual(qp, sol, kkt_ws_), KktTolerance::uniform(set.kkt_tol));
     return finish(info, sw);
-  }
-
-  // A problem or solution of another size than the one this object was built for is a caller's mistake that
-  // must not reach the fixed-size loops.
-  [[nodiscard]] bool sizes_match(const Qp& qp, const Sol& sol) const noexcept {
-    const Eigen::Index nv = kkt_ws_.grad.size(), neq = kkt_ws_.eq.size(), nin = kkt_ws_.cx.size();
-    return qp.nv() == nv && qp.neq() == neq && qp.nin() == nin && qp.H.rows() == nv && qp.H.cols() == nv &&
-           qp.A.rows() == neq && qp.A.cols() == nv && qp.C.rows() == nin && qp.C.cols() == nv &&
-           qp.ub.size() == nv && qp.lb.size() == nv && qp.ug.size() == nin && sol.x.size() == nv &&
-           sol.y.size() == neq && sol.lam_lg.size() == nin && sol.lam_ug.size() == nin && sol.lam_lb.size() == nv &&
-           sol.lam_ub.size() == nv;
   }
 
   static SolveInfo finish(SolveInfo& info, const Stopwatch& sw) noexcept {

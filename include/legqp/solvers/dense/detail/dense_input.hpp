@@ -12,8 +12,7 @@ namespace legqp::detail {
 template <int NV, int NEQ, int NIN>
 bool dense_input_ok(const DenseQp<NV, NEQ, NIN>& qp, const DenseSolution<NV, NEQ, NIN>& sol, int n, int neq,
                     int nin) noexcept {
-  return qp.nv() == n && qp.neq() == neq && qp.nin() == nin && sol.x.size() == n && sol.y.size() == neq &&
-         sol.lam_lg.size() == nin && validate(qp) == Status::kSolved;
+  return sizes_match(qp, sol, n, neq, nin) && validate(qp) == Status::kSolved;
 }
 
 }  // namespace legqp::detail
