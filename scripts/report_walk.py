@@ -210,6 +210,24 @@ def replay_table(folder):
                  f"{r['failures']} | {r.get('inaccurate', '')} | "
                  f"{r['median_us']:.0f} | {r['p90_us']:.0f} | {r['max_us']:.0f} | {r['iterations_mean']:.2f} | "
                  f"{r['max_kkt']:.1e} | {ratio} |")
+    # The claim that warm starts pay for the active-set solvers along a closed loop's QPs, checked on these rows.
+    active = [r for r in rows if "error" not in r and r.get("warm") == "sequence" and
+              any(k in r["mpc"] for k in ("active-set", "goldfarb"))]
+    if active:
+        L += ["", "Warm-started replays against cold ones, active-set solvers (median time ratio; mean iterations "
+                  "warm / cold):", ""]
+        for r in sorted(active, key=lambda r: (r["horizon"], r["mpc"], r["np"])):
+            c = cold.get((r["mpc"], r["horizon"], r["np"]))
+            if not c or not c["median_us"]:
+                continue
+            ratio = r["median_us"] / c["median_us"]
+            verdict = ("faster" if ratio < 0.9 else "slower" if ratio > 1.1 else
+                       "no different (within 10 %)")
+            L.append(f"- `{r['mpc']}` N = {r['horizon']}, Np = {r['np']}: warm {ratio:.2f} of cold, {verdict}; "
+                     f"iterations {r['iterations_mean']:.2f} / {c['iterations_mean']:.2f}"
+                     + (" (cold already needs about one working-set change per QP, so there is little for a warm "
+                        "start to save, and B changes every cycle, so the factorisation cannot be kept)"
+                        if c["iterations_mean"] < 2.5 else ""))
     return L
 
 

@@ -41,6 +41,19 @@ void add_dense_solvers(std::vector<SolverEntry>& out) {
   out.push_back(dense_solver_entry<GoldfarbIdnani, c>(
       "goldfarb-idnani", "Goldfarb-Idnani dual method (eiquadprog-class), eiquadprog defaults, a singular H regularised",
       GoldfarbIdnaniSettings{}));
+  // The same solvers told that H, A and C do not change between solves (DAQP's update mask, eiquadprog's
+  // is_inverse_provided_): the factorisation of H (and, warm, the working set's factors) is kept, only g, b and the
+  // bounds are read. The MPC's own case when only x0 and the references move; not in a loop whose B changes.
+  DualActiveSetSettings das_reuse;
+  das_reuse.reuse_matrices = true;
+  out.push_back(dense_solver_entry<DualActiveSet, c>(
+      "dual-active-set:reuse", "dual active set, DAQP defaults, H and the rows declared unchanged between solves",
+      das_reuse));
+  GoldfarbIdnaniSettings gi_reuse;
+  gi_reuse.reuse_matrices = true;
+  out.push_back(dense_solver_entry<GoldfarbIdnani, c>(
+      "goldfarb-idnani:reuse", "Goldfarb-Idnani, eiquadprog defaults, H and the rows declared unchanged between solves",
+      gi_reuse));
   out.push_back(dense_solver_entry<OnlineActiveSet, c>(
       "online-active-set", "parametric online active set (qpOASES-class), qpOASES defaults with regularisation on",
       OnlineActiveSetSettings::defaults()));

@@ -14,6 +14,7 @@
 #include <cmath>
 
 #include "legqp/core/numeric.hpp"
+#include "legqp/core/products.hpp"
 #include "legqp/core/status.hpp"
 #include "legqp/qp/ocp_qp.hpp"
 
@@ -109,10 +110,11 @@ KktResidual kkt_residual(const OcpQp<Layout>& qp, const OcpSolution<Layout>& sol
         // Accumulated in place: a product of a heap block (over the fixed-size limit) inside a larger expression
         // would take a heap temporary, and kkt_residual runs inside solvers' solve().
         Vec<nu> gu = st.r;
-        gu.noalias() += st.R * s.u;
-        gu.noalias() += st.S * s.x;
-        gu.noalias() += st.B.transpose() * s.pi;
-        gu.noalias() += st.D.transpose() * (s.lam_ug - s.lam_lg);
+        detail::gemm_add(gu, st.R, s.u);
+        detail::gemm_add(gu, st.S, s.x);
+        detail::gemm_add(gu, st.B.transpose(), s.pi);
+        detail::gemm_add(gu, st.D.transpose(), s.lam_ug);
+        detail::gemm_sub(gu, st.D.transpose(), s.lam_lg);
         for (int i = 0; i < St::nbu; ++i) gu[st.idxbu[i]] += s.lam_ubu[i] - s.lam_lbu[i];
         res.stat = std::max(res.stat, detail::nan_to_inf(gu.template lpNorm<Eigen::Infinity>()));
         Vec<St::nbu> ub;
@@ -122,8 +124,8 @@ KktResidual kkt_residual(const OcpQp<Layout>& qp, const OcpSolution<Layout>& sol
         for (int i = 0; i < St::nbx; ++i) xb[i] = s.x[st.idxbx[i]];
         detail::accumulate_bounds(xb, st.lbx, st.ubx, s.lam_lbx, s.lam_ubx, res);
         Vec<St::ng> g;
-        g.noalias() = st.C * s.x;
-        g.noalias() += st.D * s.u;
+        detail::gemm_set(g, st.C, s.x);
+        detail::gemm_add(g, st.D, s.u);
         detail::accumulate_bounds(g, st.lg, st.ug, s.lam_lg, s.lam_ug, res);
       },
       qp.stages, sol.stages);
@@ -134,14 +136,15 @@ KktResidual kkt_residual(const OcpQp<Layout>& qp, const OcpSolution<Layout>& sol
         const auto& [sn, stn] = nxt;
         using Sn = std::remove_cv_t<std::remove_reference_t<decltype(stn)>>;
         Vec<Sn::nx> dyn = sn.x - st.b;
-        dyn.noalias() -= st.A * s.x;
-        dyn.noalias() -= st.B * s.u;
+        detail::gemm_sub(dyn, st.A, s.x);
+        detail::gemm_sub(dyn, st.B, s.u);
         res.eq = std::max(res.eq, detail::nan_to_inf(dyn.template lpNorm<Eigen::Infinity>()));
         Vec<Sn::nx> gx = stn.q - s.pi;
-        gx.noalias() += stn.Q * sn.x;
-        gx.noalias() += stn.S.transpose() * sn.u;
-        gx.noalias() += stn.A.transpose() * sn.pi;
-        gx.noalias() += stn.C.transpose() * (sn.lam_ug - sn.lam_lg);
+        detail::gemm_add(gx, stn.Q, sn.x);
+        detail::gemm_add(gx, stn.S.transpose(), sn.u);
+        detail::gemm_add(gx, stn.A.transpose(), sn.pi);
+        detail::gemm_add(gx, stn.C.transpose(), sn.lam_ug);
+        detail::gemm_sub(gx, stn.C.transpose(), sn.lam_lg);
         for (int i = 0; i < Sn::nbx; ++i) gx[stn.idxbx[i]] += sn.lam_ubx[i] - sn.lam_lbx[i];
         res.stat = std::max(res.stat, detail::nan_to_inf(gx.template lpNorm<Eigen::Infinity>()));
       },

@@ -129,9 +129,12 @@ double objective(const OcpQp<Layout>& qp, const OcpSolution<Layout>& sol) noexce
   for_each_stage(
       [&](int, const auto& st, const auto& s) {
         // Lazy products: blocks over the fixed-size limit are heap matrices, and a plain product with one would
-        // take a heap temporary (objective() is called inside solvers' solve()).
-        f += 0.5 * s.u.dot(st.R.lazyProduct(s.u)) + s.u.dot(st.S.lazyProduct(s.x)) +
-             0.5 * s.x.dot(st.Q.lazyProduct(s.x)) + st.r.dot(s.u) + st.q.dot(s.x);
+        // take a heap temporary (objective() is called inside solvers' solve()). Zero-size terms are skipped at
+        // compile time (Eigen's blocks of a zero-size fixed matrix offset a null pointer).
+        using St = std::remove_cv_t<std::remove_reference_t<decltype(st)>>;
+        if constexpr (St::nu > 0) f += 0.5 * s.u.dot(st.R.lazyProduct(s.u)) + st.r.dot(s.u);
+        if constexpr (St::nu > 0 && St::nx > 0) f += s.u.dot(st.S.lazyProduct(s.x));
+        if constexpr (St::nx > 0) f += 0.5 * s.x.dot(st.Q.lazyProduct(s.x)) + st.q.dot(s.x);
       },
       qp.stages, sol.stages);
   return f;

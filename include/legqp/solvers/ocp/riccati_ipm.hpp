@@ -17,6 +17,7 @@
 #include <array>
 #include <cmath>
 
+#include "legqp/core/products.hpp"
 #include "legqp/core/numeric.hpp"
 #include "legqp/core/solver.hpp"
 #include "legqp/core/status.hpp"
@@ -157,31 +158,6 @@ struct RiccatiIpmStage {
     allocate(PB, nxn, nu);
   }
 };
-
-template <class T>
-using Bare = std::remove_cv_t<std::remove_reference_t<T>>;
-
-// d += a * b (or -=, or =), skipped at compile time when a dimension is zero (Eigen's products do not
-// accept every zero-size combination, and there is nothing to compute).
-template <class X>
-inline constexpr bool kNonEmpty = (Bare<X>::RowsAtCompileTime != 0 && Bare<X>::ColsAtCompileTime != 0);
-
-template <class D, class A, class B>
-inline void gemm_add(D&& d, const A& a, const B& b) noexcept {
-  if constexpr (kNonEmpty<D> && kNonEmpty<A> && kNonEmpty<B>) d.noalias() += a.lazyProduct(b);
-}
-template <class D, class A, class B>
-inline void gemm_sub(D&& d, const A& a, const B& b) noexcept {
-  if constexpr (kNonEmpty<D> && kNonEmpty<A> && kNonEmpty<B>) d.noalias() -= a.lazyProduct(b);
-}
-template <class D, class A, class B>
-inline void gemm_set(D&& d, const A& a, const B& b) noexcept {
-  if constexpr (kNonEmpty<D> && kNonEmpty<A> && kNonEmpty<B>) {
-    d.noalias() = a.lazyProduct(b);
-  } else if constexpr (kNonEmpty<D>) {
-    d.setZero();
-  }
-}
 
 // y += m x and y += m' x, through the pattern when it is sparse, else Eigen's dense product.
 template <class Pat, class M, class X, class Y>
