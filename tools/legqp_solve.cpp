@@ -25,7 +25,7 @@ problem (one of):
 solver:
   --solver NAME      a registered solver (--list shows them)
 options:
-  --repeat R         time R solves (R >= 1, default 1); solve_us is their median
+  --repeat R         time R solves (1 <= R <= 1e6, default 1); solve_us is their median
   --warm             solve once cold, perturb the problem (--warm-perturb), then time solves warm-started
                      from the unperturbed solution
   --warm-perturb D   relative perturbation for --warm (default 0.01; 0 re-solves the same problem)
@@ -67,6 +67,9 @@ std::string np_levels(legqp::tools::HorizonList<Ns...>) {
   return s + (legqp::tools::kEveryNp ? " (every level)" : " (a subset: -DLEGQP_EVERY_NP=ON compiles all)");
 }
 
+// More timed solves than this is a typo, not a measurement (2^31 - 1 ran for days).
+constexpr int kMaxRepeat = 1000000;
+
 struct Args {
   std::string ocp, dense, solver;
   int repeat = 1;
@@ -107,6 +110,7 @@ Args parse_args(int argc, char** argv) {
       a.solver = value();
     } else if (opt == "--repeat") {
       a.repeat = int_value(1);
+      if (a.repeat > kMaxRepeat) fail("--repeat expects at most " + std::to_string(kMaxRepeat) + ", got " + args[i]);
     } else if (opt == "--warm") {
       a.run.warm = true;
     } else if (opt == "--warm-perturb") {

@@ -6,6 +6,7 @@
 /// compiled in advance. The tools compile the reference MPC layout `io::MpcFileLayout<N>` for the horizons
 /// in `CompiledHorizons`; a file of another horizon is refused with a message. Dense files have runtime sizes.
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -89,7 +90,7 @@ inline bool load_ocp_instance(const std::string& path, ProblemInstance& out, std
     return false;
   }
   const int n = static_cast<int>(doc.at("stages").size()) - 1;
-  if (doc.contains("N") && (!doc.at("N").is_number_integer() || doc.at("N").get<int>() != n)) {
+  if (doc.contains("N") && (!doc.at("N").is_number_integer() || doc.at("N").get<std::int64_t>() != n)) {
     err = "'" + path + "': field 'N' disagrees with the " + std::to_string(n + 1) + " stages";
     return false;
   }

@@ -1,5 +1,6 @@
 # Records the MPC and WBC QPs of a short trot (legqp-walk --record, --record-wbc, latency none) and replays them (legqp-replay): with
-# the solver that recorded them, cold as the controller ran it, the first forces must come back to 1e-9; a dense
+# the solver that recorded them, cold as the controller ran it, the first forces must come back to 1e-9, and warm
+# along the sequence every QP must be solved; a dense
 # solver on the fully condensed QPs, cold and warm-started along the sequence, must solve every one to a sparse
 # KKT residual of 1e-6. Run with cmake -P (WALK, REPLAY, SCENARIO, WORK set).
 file(MAKE_DIRECTORY ${WORK})
@@ -50,6 +51,12 @@ if(NOT problems EQUAL n OR NOT failures EQUAL 0 OR NOT compared EQUAL n)
 endif()
 if(max_u0_diff GREATER 1e-9)
   message(FATAL_ERROR "same-solver replay: first forces differ by ${max_u0_diff} N from the recording")
+endif()
+# The recording solver warm-started along the sequence, as a controller with mpc_warm runs it: every QP solved
+# (a quarter of these warm starts once stalled where the contact schedule moved the fixed inputs).
+replay(ipm:speed_abs 10 sequence)
+if(NOT problems EQUAL n OR NOT failures EQUAL 0)
+  message(FATAL_ERROR "warm-started replay: ${problems} problems, ${failures} failures")
 endif()
 # Another solver family on the fully condensed QPs, cold and along the sequence.
 foreach(warm cold sequence)

@@ -167,6 +167,12 @@ if(TARGET legqp-solve)
       "ocp_solver_np0|takes stage-wise OCP problems|--ocp;${n10};--solver;ipm:balance;--np;0"
       "dense_solver_np3|--np 3 keeps a stage-wise OCP QP|--ocp;${n10};--solver;dual-active-set;--np;3"
       "dense_ipm_on_ocp|takes dense problems|--ocp;${n10};--solver;dense-ipm:balance"
+      "nu_overflow|'nu' is not 12|--ocp;${bad_dir}/n10_nu_overflow.json;--solver;ipm:speed"
+      "N_overflow|field 'N' disagrees|--ocp;${bad_dir}/n10_N_overflow.json;--solver;ipm:speed"
+      "absurd_repeat|--repeat expects at most 1000000|--ocp;${n10};--solver;ipm:speed;--repeat;2147483647"
+      "dense_huge_n|implausible sizes|--dense;${bad_dir}/dense_huge_n.txt;--solver;dual-active-set"
+      "dense_fractional_n|implausible sizes|--dense;${bad_dir}/dense_fractional_n.txt;--solver;dual-active-set"
+      "dense_trailing|unexpected content after 'end'|--dense;${bad_dir}/dense_trailing.txt;--solver;dual-active-set"
       "${np_case}")
     if(case STREQUAL "")
       continue()

@@ -2,6 +2,8 @@
 // Reader of the dense QP text format (../shared/data/maros/FORMAT.md) into a runtime-sized legqp::DenseQp.
 // Rows with l == u become equality rows (A x = b), the others inequality rows; |value| >= 1e20 (kInfBound) is infinite.
 
+#include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -64,6 +66,9 @@ inline bool read_reals(std::istream& in, std::vector<double>& out, std::size_t n
 inline double to_inf(double v) { return v >= kInfBound ? kInf : (v <= -kInfBound ? -kInf : v); }
 }  // namespace detail
 
+/// Largest n (n + m) a dense file may declare: 2.5e7 coefficients, 200 MB for H and the rows once.
+inline constexpr double kMaxDenseElements = 2.5e7;
+
 /// Reads a dense text QP file; false with a message on any malformed content.
 inline bool read_dense_file(const std::string& path, DenseFile& out, std::string& err) {
   std::ifstream in(path);
@@ -78,13 +83,19 @@ inline bool read_dense_file(const std::string& path, DenseFile& out, std::string
   }
   std::vector<double> v;
   if (!detail::expect_keyword(in, "n", err) || !detail::read_reals(in, v, 1, "n", err)) return false;
-  const int n = static_cast<int>(v[0]);
+  const double nd = v[0];
   if (!detail::expect_keyword(in, "m", err) || !detail::read_reals(in, v, 1, "m", err)) return false;
-  const int m = static_cast<int>(v[0]);
-  if (n <= 0 || m < 0 || n > 100000 || m > 100000) {
-    err = "implausible sizes n = " + std::to_string(n) + ", m = " + std::to_string(m);
+  const double md = v[0];
+  // Sizes are whole numbers, and small enough that the dense matrices (n x n and m x n, each copied a few times
+  // by a solver) fit in memory: refused here, before anything is allocated.
+  if (!(nd >= 1 && md >= 0 && nd == std::floor(nd) && md == std::floor(md) && nd <= 1e5 && md <= 1e5 &&
+        nd * (nd + md) <= kMaxDenseElements)) {
+    err = "implausible sizes n = " + std::to_string(nd) + ", m = " + std::to_string(md) +
+          " (whole numbers with n >= 1, m >= 0 and n (n + m) <= " + std::to_string(std::int64_t(kMaxDenseElements)) +
+          " are read)";
     return false;
   }
+  const int n = static_cast<int>(nd), m = static_cast<int>(md);
   std::vector<double> P, q, r, A, l, u, lb, ub, obj;
   if (!detail::expect_keyword(in, "P", err) || !detail::read_reals(in, P, std::size_t(n) * n, "P", err)) return false;
   if (!detail::expect_keyword(in, "q", err) || !detail::read_reals(in, q, n, "q", err)) return false;
@@ -96,6 +107,11 @@ inline bool read_dense_file(const std::string& path, DenseFile& out, std::string
   if (!detail::expect_keyword(in, "ub", err) || !detail::read_reals(in, ub, n, "ub", err)) return false;
   if (!detail::expect_keyword(in, "objective", err) || !detail::read_reals(in, obj, 1, "objective", err)) return false;
   if (!detail::expect_keyword(in, "end", err)) return false;
+  std::string extra;
+  if (detail::next_token(in, extra)) {  // comments after 'end' are fine, content is not
+    err = "unexpected content after 'end': '" + extra + "'";
+    return false;
+  }
 
   out.eq_rows.clear();
   out.in_rows.clear();

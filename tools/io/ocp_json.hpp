@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <fstream>
 #include <string>
 
@@ -124,7 +125,8 @@ bool read_indices(const json& j, const char* name, std::array<int, M>& idx, int 
   }
   for (std::size_t i = 0; i < M; ++i) {
     const json& v = j.at(name)[i];
-    if (!v.is_number_integer() || v.get<int>() < 0 || v.get<int>() >= limit) {
+    // Read as 64 bits: an entry of 2^32 must not wrap into range.
+    if (!v.is_number_integer() || v.get<std::int64_t>() < 0 || v.get<std::int64_t>() >= limit) {
       err = std::string("field '") + name + "' has an index out of range";
       return false;
     }
@@ -176,7 +178,7 @@ bool load_ocp_qp(const json& doc, OcpQp<Layout>& qp, std::string& err) {
         using St = std::remove_reference_t<decltype(st)>;
         const json& s = stages[k];
         auto dim = [&](const char* name, int expected) {
-          if (!s.contains(name) || !s.at(name).is_number_integer() || s.at(name).get<int>() != expected) {
+          if (!s.contains(name) || !s.at(name).is_number_integer() || s.at(name).get<std::int64_t>() != expected) {
             err = "stage " + std::to_string(k) + ": '" + name + "' is not " + std::to_string(expected) +
                   " (sizes are compiled in)";
             return false;

@@ -4,6 +4,7 @@
 // a dense solver refactorises), which isolated QPs cannot show. Usage: docs/walking.md (and --help).
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -169,9 +170,9 @@ int main(int argc, char** argv) {
   if (!in) fail("cannot open '" + a.qps + "'", 1);
   std::string first;
   if (!std::getline(in, first)) fail("'" + a.qps + "' is empty", 1);
-  int n = 0;
+  std::int64_t n = 0;  // 64 bits: an N of 2^32 + 10 must not wrap to 10
   try {
-    n = nlohmann::json::parse(first).at("N").get<int>();
+    n = nlohmann::json::parse(first).at("N").get<std::int64_t>();
   } catch (const std::exception& ex) {
     fail("the first line of '" + a.qps + "' is not a recorded QP with a horizon 'N': " + ex.what(), 1);
   }

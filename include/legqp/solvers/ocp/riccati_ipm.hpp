@@ -292,6 +292,27 @@ class RiccatiIpm {
 
     qp_ = &qp;
     Status st = detail::mehrotra_loop(*this, settings_, clock, info);
+    if (ws != WarmStart::kNone && (st == Status::kMaxIterations || st == Status::kNumericalFailure) &&
+        !clock.exceeded(settings_.time_budget_s)) {
+      // A warm point that stalls is no reason to fail: in the MPC's closed loop a quarter of the warm starts
+      // stalled at once (a step collapsing below alpha_min where the contact schedule moved the fixed inputs).
+      // Start again from the cold, equality-constrained point; the iterations of both attempts are reported.
+      const int warm_iterations = info.iterations;
+      set_point_zero(qp);
+      reg_ = settings_.reg_prim;
+      compute_residuals(qp, /*with_ineq=*/false);
+      const detail::CholResult cold = factorize(qp, /*barrier=*/false);
+      ++info.factorizations;
+      if (cold == detail::CholResult::kOk) {
+        solve_newton(qp, /*barrier=*/false);
+        apply_primal_step(1.0);
+        apply_dual_step(1.0);
+      }
+      init_slacks(qp, /*keep_dual=*/false);
+      reg_ = settings_.reg_prim;
+      st = detail::mehrotra_loop(*this, settings_, clock, info);
+      info.iterations += warm_iterations;
+    }
     write_solution(qp, sol);
     info.objective = objective(qp, sol);
     if (st == Status::kSolved && !sol.all_finite()) st = Status::kNumericalFailure;
