@@ -11,6 +11,7 @@
 #include "legqp/solvers/dense/prox_alm.hpp"
 #include "random_dense_qp.hpp"
 #include "support.hpp"
+#include "wrong_sizes.hpp"
 
 namespace {
 using legqp::kInf;
@@ -442,16 +443,8 @@ TEST(AlmOasAllocations, DynamicSizeSolvesDoNotAllocate) {
   EXPECT_EQ(solved, 15);
 }
 
-// Caller mistakes: a solution of another size than the solver's is invalid_input, not an assertion.
+// Caller mistakes (tests/support/wrong_sizes.hpp).
 TEST(AlmOasBadInput, WrongSizesAreInvalidInput) {
-  Dyn qp(3, 1, 2);
-  qp.H.setIdentity();
-  DynSol wrong(2, 1, 2), one_block(3, 1, 2);
-  one_block.lam_lb.resize(1);
-  Alm alm(3, 1, 2);
-  Oas oas(3, 1, 2);
-  EXPECT_EQ(alm.solve(qp, wrong).status, Status::kInvalidInput);
-  EXPECT_EQ(oas.solve(qp, wrong).status, Status::kInvalidInput);
-  EXPECT_EQ(alm.solve(qp, one_block).status, Status::kInvalidInput);
-  EXPECT_EQ(oas.solve(qp, one_block).status, Status::kInvalidInput);
+  legqp::test::expect_wrong_sizes_refused<Alm>();
+  legqp::test::expect_wrong_sizes_refused<Oas>();
 }

@@ -13,6 +13,7 @@
 #include "legqp/solvers/dense/goldfarb_idnani.hpp"
 #include "random_dense_qp.hpp"
 #include "test_paths.hpp"
+#include "wrong_sizes.hpp"
 
 namespace {
 
@@ -379,22 +380,9 @@ TEST(DasGiAlloc, DynamicSizeNoAllocation) {
 
 }  // namespace
 
-// Caller mistakes: a solution or problem of another size than the solver's is invalid_input (it was an assertion
-// in a test build and a heap overflow with NDEBUG), and validate() of an empty problem is defined.
+// Caller mistakes (tests/support/wrong_sizes.hpp), and validate() of an empty problem is defined.
 TEST(DasGiBadInput, WrongSizesAreInvalidInput) {
-  DynQp qp(3, 1, 2);
-  qp.H.setIdentity();
-  DynSol wrong(2, 1, 2), one_block(3, 1, 2);
-  one_block.lam_ub.resize(1);
   EXPECT_EQ(legqp::validate(DynQp(0, 0, 0)), Status::kSolved);
-  Das das(3, 1, 2);
-  Gi gi(3, 1, 2);
-  EXPECT_EQ(das.solve(qp, wrong).status, Status::kInvalidInput);
-  EXPECT_EQ(gi.solve(qp, wrong).status, Status::kInvalidInput);
-  EXPECT_EQ(das.solve(qp, one_block).status, Status::kInvalidInput);
-  EXPECT_EQ(gi.solve(qp, one_block).status, Status::kInvalidInput);
-  DynQp other(4, 1, 2);
-  other.H.setIdentity();
-  DynSol sol(4, 1, 2);
-  EXPECT_EQ(das.solve(other, sol).status, Status::kInvalidInput);
+  legqp::test::expect_wrong_sizes_refused<Das>();
+  legqp::test::expect_wrong_sizes_refused<Gi>();
 }

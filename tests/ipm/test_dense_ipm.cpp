@@ -14,6 +14,7 @@
 #include "random_dense_qp.hpp"
 #include "random_ocp.hpp"
 #include "test_paths.hpp"
+#include "wrong_sizes.hpp"
 
 namespace {
 
@@ -374,13 +375,5 @@ TEST(DenseIpmRandom, UnreachableToleranceIsNotANumericalFailure) {
   }
 }
 
-// Caller mistakes: a solution of another size than the solver's is invalid_input, not an assertion.
-TEST(DenseIpmBadInput, WrongSizesAreInvalidInput) {
-  DynQp qp(3, 1, 2);
-  qp.H.setIdentity();
-  DynSol wrong(2, 1, 2), one_block(3, 1, 2);
-  one_block.lam_ub.resize(1);
-  DenseIpm<DynQp> ipm(3, 1, 2);
-  EXPECT_EQ(ipm.solve(qp, wrong).status, Status::kInvalidInput);
-  EXPECT_EQ(ipm.solve(qp, one_block).status, Status::kInvalidInput);
-}
+// Caller mistakes (tests/support/wrong_sizes.hpp).
+TEST(DenseIpmBadInput, WrongSizesAreInvalidInput) { legqp::test::expect_wrong_sizes_refused<DenseIpm<DynQp>>(); }

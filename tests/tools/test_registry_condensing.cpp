@@ -243,6 +243,17 @@ tools::ProblemInstance dense_file(const std::string& rel) {
   return p;
 }
 
+// One solve of `p` by a registry entry; false when the entry does not take that structure (err says why).
+bool solve_with(const tools::SolverEntry& entry, const tools::ProblemInstance& p, const tools::RunOptions& o,
+                tools::RunResult& r, std::string& err) {
+  auto run = entry.prepare(p, o, err);
+  if (!run) return false;
+  tools::time_solves(*run, 1, r);
+  return true;
+}
+
+bool usable(Status s) { return s == Status::kSolved || s == Status::kSolvedInaccurate; }
+
 // Convex problems, each with a finite optimum: the shared Maros files and condensed MPCs, random strictly convex
 // and degenerate ones (repeated rows, fixed variables, semidefinite H of random rank), a bounded LP, and a
 // semidefinite box QP.
@@ -304,10 +315,8 @@ TEST(StatusContract, EverySolverOnEveryProblemOfTheSuite) {
     if (entry.takes_dense) {
       for (const auto& p : suite) {
         std::string err;
-        auto run = entry.prepare(p, {}, err);
-        ASSERT_NE(run, nullptr) << entry.name << " " << p.name << ": " << err;
         tools::RunResult r;
-        tools::time_solves(*run, 1, r);
+        ASSERT_TRUE(solve_with(entry, p, {}, r, err)) << entry.name << " " << p.name << ": " << err;
         expect_contract(entry.name, p.name, r, 0);
         solved += r.status == Status::kSolved;
         ++runs;
@@ -319,10 +328,8 @@ TEST(StatusContract, EverySolverOnEveryProblemOfTheSuite) {
         tools::RunOptions o;
         o.np = np;
         std::string err;
-        auto run = entry.prepare(p, o, err);
-        if (!run) continue;  // a structure the solver does not take, or a level not compiled in
         tools::RunResult r;
-        tools::time_solves(*run, 1, r);
+        if (!solve_with(entry, p, o, r, err)) continue;  // a structure it does not take, or a level not compiled
         expect_contract(entry.name, p.name, r, np);
         solved += r.status == Status::kSolved;
         ++runs;
@@ -356,15 +363,12 @@ TEST(StatusContract, OneLimitForInfinity) {
     if (!entry.takes_dense) continue;
     SCOPED_TRACE(entry.name);
     std::string err;
-    auto run = entry.prepare(p, {}, err);
-    ASSERT_NE(run, nullptr) << err;
     tools::RunResult r;
-    tools::time_solves(*run, 1, r);
-    const bool usable = r.status == Status::kSolved || r.status == Status::kSolvedInaccurate;
+    ASSERT_TRUE(solve_with(entry, p, {}, r, err)) << err;
     // At these magnitudes ADMM at OSQP's defaults runs out of its 4000 iterations, and the dense IPMs cannot
     // meet the absolute tol_comp 1e-8 (the slack 2e9 - x is below the spacing of doubles at 2e9, 2.4e-7): both
     // say max_iterations. Nobody may call the bound absent (primal_infeasible, or solved at -4.5e9).
-    if (!usable) {
+    if (!usable(r.status)) {
       EXPECT_EQ(r.status, Status::kMaxIterations);
       continue;
     }
@@ -441,15 +445,12 @@ TEST(StatusContract, DenseBadInputCorpus) {
       if (!entry.takes_dense) continue;
       SCOPED_TRACE(testing::Message() << entry.name << " on " << c.name);
       std::string err;
-      auto run = entry.prepare(p, {}, err);
-      ASSERT_NE(run, nullptr) << err;
       tools::RunResult r;
-      tools::time_solves(*run, 1, r);
-      const bool usable = r.status == Status::kSolved || r.status == Status::kSolvedInaccurate;
+      ASSERT_TRUE(solve_with(entry, p, {}, r, err)) << err;
       switch (c.want) {
         case Want::kInvalid: EXPECT_EQ(r.status, Status::kInvalidInput) << legqp::to_string(r.status); break;
         case Want::kNotConvex: EXPECT_EQ(r.status, Status::kNotConvex) << legqp::to_string(r.status); break;
-        case Want::kNoSolution: EXPECT_FALSE(usable) << legqp::to_string(r.status); break;
+        case Want::kNoSolution: EXPECT_FALSE(usable(r.status)) << legqp::to_string(r.status); break;
         case Want::kHonest:
           EXPECT_NE(r.status, Status::kPrimalInfeasible);
           EXPECT_NE(r.status, Status::kInvalidInput);

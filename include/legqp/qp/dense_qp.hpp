@@ -123,39 +123,63 @@ template <int NV, int NEQ, int NIN>
 struct DenseKktWorkspace {
   BigVec<NV> grad;
   BigVec<NEQ> eq;
-  BigVec<NIN> cx;
+  BigVec<NIN> cx, dlam;
   explicit DenseKktWorkspace(int nv = (NV == Dynamic ? 0 : NV), int neq = (NEQ == Dynamic ? 0 : NEQ),
                              int nin = (NIN == Dynamic ? 0 : NIN)) {
     allocate(grad, nv);
     allocate(eq, neq);
     allocate(cx, nin);
+    allocate(dlam, nin);
   }
 };
 
 /// KKT residual of a dense solution (same measures as the OCP version), in the caller's workspace: no allocation.
+///
+/// One pass over each matrix, column by column (they are column-major): column j gives grad_j its dot products
+/// with x (H symmetric, so H'x = Hx), y and the row multipliers, and adds x_j times itself to Ax and Cx. Solvers
+/// run this at the end of every solve, where reading C three times cost as much as a warm DAQP-class solve.
 template <int NV, int NEQ, int NIN>
 KktResidual kkt_residual(const DenseQp<NV, NEQ, NIN>& qp, const DenseSolution<NV, NEQ, NIN>& sol,
                          DenseKktWorkspace<NV, NEQ, NIN>& w) noexcept {
   KktResidual res;
-  // One product per term: an operand that is itself an expression would be evaluated into a heap temporary.
-  w.grad.noalias() = qp.H * sol.x;
-  w.grad += qp.g;
-  w.grad += sol.lam_ub;
-  w.grad -= sol.lam_lb;
-  if (qp.neq() > 0) w.grad.noalias() += qp.A.transpose() * sol.y;
-  if (qp.nin() > 0) {
-    w.grad.noalias() += qp.C.transpose() * sol.lam_ug;
-    w.grad.noalias() -= qp.C.transpose() * sol.lam_lg;
+  // Zero-size fixed blocks are kept out at compile time (their columns would offset a null pointer).
+  constexpr bool kEq = NEQ != 0, kIn = NIN != 0;
+  const Eigen::Index n = qp.nv();
+  const bool eq = kEq && qp.neq() > 0, in = kIn && qp.nin() > 0;
+  if constexpr (kEq) {
+    if (eq) w.eq.setZero();
   }
-  res.stat = qp.nv() > 0 ? detail::nan_to_inf(w.grad.template lpNorm<Eigen::Infinity>()) : 0.0;
-  if (qp.neq() > 0) {
-    w.eq.noalias() = qp.A * sol.x;
-    w.eq -= qp.b;
-    res.eq = detail::nan_to_inf(w.eq.template lpNorm<Eigen::Infinity>());
+  if constexpr (kIn) {
+    if (in) {
+      w.cx.setZero();
+      w.dlam = sol.lam_ug - sol.lam_lg;
+    }
   }
-  if (qp.nin() > 0) {
-    w.cx.noalias() = qp.C * sol.x;
-    detail::accumulate_bounds(w.cx, qp.lg, qp.ug, sol.lam_lg, sol.lam_ug, res);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double gj = qp.g[j] + sol.lam_ub[j] - sol.lam_lb[j] + qp.H.col(j).dot(sol.x);
+    if constexpr (kEq) {
+      if (eq) {
+        gj += qp.A.col(j).dot(sol.y);
+        w.eq += sol.x[j] * qp.A.col(j);
+      }
+    }
+    if constexpr (kIn) {
+      if (in) {
+        gj += qp.C.col(j).dot(w.dlam);
+        w.cx += sol.x[j] * qp.C.col(j);
+      }
+    }
+    w.grad[j] = gj;
+  }
+  res.stat = n > 0 ? detail::nan_to_inf(w.grad.template lpNorm<Eigen::Infinity>()) : 0.0;
+  if constexpr (kEq) {
+    if (eq) {
+      w.eq -= qp.b;
+      res.eq = detail::nan_to_inf(w.eq.template lpNorm<Eigen::Infinity>());
+    }
+  }
+  if constexpr (kIn) {
+    if (in) detail::accumulate_bounds(w.cx, qp.lg, qp.ug, sol.lam_lg, sol.lam_ug, res);
   }
   detail::accumulate_bounds(sol.x, qp.lb, qp.ub, sol.lam_lb, sol.lam_ub, res);
   return res;
