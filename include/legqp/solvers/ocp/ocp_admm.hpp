@@ -531,7 +531,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
           detail::solve_lower_cols(f.L, F::nu, X_.col(j));
           detail::solve_lower_transpose_cols(f.L, F::nu, X_.col(j));
         }
-    } else {
+    } else if constexpr (X::ColsAtCompileTime != 0) {  // (zero columns: Eigen would bind a null reference)
       f.llt.solveInPlace(X_);
     }
   }
