@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cstdio>
+#include <random>
 
 #include "alloc_counter.hpp"
 #include "legqp/solvers/dense/online_active_set.hpp"
@@ -441,6 +442,43 @@ TEST(AlmOasAllocations, DynamicSizeSolvesDoNotAllocate) {
   }
   EXPECT_EQ(window.count(), 0u);
   EXPECT_EQ(solved, 15);
+}
+
+// Ruiz equilibration (ProxAlmSettings::scaling_rounds, for badly scaled data): random problems with a known optimum
+// posed with column, row and cost factors between 1e-3 and 1e3. At the defaults every one is solved to the
+// contract in the caller's units at the optimum; unscaled, ProxAlm fails the contract or its iteration limit on
+// some of them (it took 36 to 10000 outer iterations where the scaled solve takes 8 to 57). No allocation on this
+// path either.
+TEST(ProxAlmScaling, BadlyScaledProblemsAreSolvedInTheirUnits) {
+  std::mt19937 rng(11u);
+  constexpr int nv = 20, neq = 3, nin = 25;
+  int unscaled_failures = 0;
+  Alm alm(nv, neq, nin);
+  legqp::ProxAlmSettings off;
+  off.scaling_rounds = 0;
+  Alm plain(nv, neq, nin, off);
+  for (int t = 0; t < 8; ++t) {
+    SCOPED_TRACE(::testing::Message() << "trial " << t);
+    Dyn qp(nv, neq, nin);
+    Eigen::VectorXd xstar;
+    legqp::test::random_qp_with_optimum(qp, xstar, rng);
+    legqp::test::badly_scale(qp, xstar, rng, 3.0);
+    DynSol sol(nv, neq, nin);
+    legqp::SolveInfo info;
+    {
+      legqp::test::AllocationWindow window;
+      info = alm.solve(qp, sol);
+      EXPECT_EQ(window.count(), 0u);
+    }
+    ASSERT_EQ(info.status, Status::kSolved) << legqp::to_string(info.status) << " it " << info.iterations;
+    EXPECT_LE(legqp::kkt_residual(qp, sol).max(), 1e-6);
+    EXPECT_LE(legqp::test::optimum_error(sol.x, xstar), 1e-5);
+    const auto warm = alm.solve(qp, sol, legqp::WarmStart::kPrimalDual);
+    EXPECT_EQ(warm.status, Status::kSolved);
+    EXPECT_LE(warm.iterations, info.iterations);
+    unscaled_failures += plain.solve(qp, sol).status != Status::kSolved;
+  }
+  EXPECT_GT(unscaled_failures, 0);
 }
 
 // Caller mistakes (tests/support/wrong_sizes.hpp).

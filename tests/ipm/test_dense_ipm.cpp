@@ -290,6 +290,19 @@ TEST(DenseIpmAllocation, NoHeapFixedAndDynamic) {
     }
     EXPECT_EQ(window.count(), 0u);
   }
+  // The equilibrated path (badly scaled data): the scaled copy and its point were sized in the constructor.
+  DynQp bad(20, 3, 25);
+  Eigen::VectorXd xstar;
+  legqp::test::random_qp_with_optimum(bad, xstar, rng);
+  legqp::test::badly_scale(bad, xstar, rng, 3.0);
+  DenseIpm<DynQp> eq(20, 3, 25, IpmSettings::for_mode(IpmMode::kBalance));
+  DynSol esol(20, 3, 25);
+  {
+    legqp::test::AllocationWindow window;
+    eq.solve(bad, esol);
+    eq.solve(bad, esol, WarmStart::kPrimalDual);
+    EXPECT_EQ(window.count(), 0u);
+  }
 }
 
 TEST(DenseIpmWarmStart, PerturbedProblemNeedsFewerIterations) {
@@ -373,6 +386,104 @@ TEST(DenseIpmRandom, UnreachableToleranceIsNotANumericalFailure) {
     ASSERT_TRUE(sol.all_finite());
     EXPECT_LE(legqp::kkt_residual(qp, sol).max(), 1e-6);
   }
+}
+
+// Ruiz equilibration (IpmSettings::scaling_rounds, on by default for badly scaled data): random problems with a
+// known optimum, posed with column, row and cost factors between 1e-3 and 1e3. Every mode that has the iterations
+// for it (balance, robust) solves each one to the contract in the caller's units, and the answer is the optimum;
+// without the equilibration balance fails on some of them, which is why it is on.
+TEST(DenseIpmScaling, BadlyScaledProblemsAreSolvedInTheirUnits) {
+  std::mt19937 rng(11u);
+  constexpr int nv = 20, neq = 3, nin = 25;
+  int unscaled_failures = 0;
+  for (int t = 0; t < 8; ++t) {
+    SCOPED_TRACE(::testing::Message() << "trial " << t);
+    DynQp qp(nv, neq, nin);
+    Eigen::VectorXd xstar;
+    legqp::test::random_qp_with_optimum(qp, xstar, rng);
+    legqp::test::badly_scale(qp, xstar, rng, 3.0);
+    for (IpmMode m : {IpmMode::kBalance, IpmMode::kRobust}) {
+      DenseIpm<DynQp> ipm(nv, neq, nin, IpmSettings::for_mode(m));
+      DynSol sol(nv, neq, nin);
+      const auto info = ipm.solve(qp, sol);
+      ASSERT_EQ(info.status, Status::kSolved) << legqp::to_string(m) << " it " << info.iterations;
+      EXPECT_LE(legqp::kkt_residual(qp, sol).max(), 1e-6);
+      EXPECT_EQ(info.res_stat, legqp::kkt_residual(qp, sol).stat);  // reported unscaled
+      EXPECT_LE(legqp::test::optimum_error(sol.x, xstar), 1e-5) << legqp::to_string(m);
+      // A primal-dual warm start from that solution on a perturbed gradient goes through the scaled space too.
+      DynQp moved = qp;
+      moved.g *= 1.01;
+      const auto warm = ipm.solve(moved, sol, WarmStart::kPrimalDual);
+      EXPECT_EQ(warm.status, Status::kSolved) << legqp::to_string(m);
+      EXPECT_LE(legqp::kkt_residual(moved, sol).max(), 1e-6);
+    }
+    IpmSettings off = IpmSettings::for_mode(IpmMode::kBalance);
+    off.scaling_rounds = 0;
+    DenseIpm<DynQp> plain(nv, neq, nin, off);
+    DynSol sol(nv, neq, nin);
+    unscaled_failures += plain.solve(qp, sol).status != Status::kSolved;
+  }
+  EXPECT_GT(unscaled_failures, 0);
+}
+
+// Well-scaled data (the condensed MPC, column norms within a factor 18) are solved as given: the result equals
+// the unscaled solve's bit for bit, so the equilibration costs those problems one pass over the data.
+TEST(DenseIpmScaling, WellScaledDataAreLeftAlone) {
+  legqp::io::DenseFile f;
+  ASSERT_TRUE(read("data/dense/QUADMPC_N10.txt", f));
+  DynSol a = DynSol::for_problem(f.qp), b = DynSol::for_problem(f.qp);
+  IpmSettings off = IpmSettings::for_mode(IpmMode::kSpeed);
+  off.scaling_rounds = 0;
+  DenseIpm<DynQp> scaled(f.qp.nv(), f.qp.neq(), f.qp.nin()), plain(f.qp.nv(), f.qp.neq(), f.qp.nin(), off);
+  ASSERT_EQ(scaled.solve(f.qp, a).status, Status::kSolved);
+  ASSERT_EQ(plain.solve(f.qp, b).status, Status::kSolved);
+  EXPECT_EQ((a.x - b.x).cwiseAbs().maxCoeff(), 0.0);
+  // Forced on (no spread threshold), the same problem is solved to the same optimum.
+  IpmSettings always = IpmSettings::for_mode(IpmMode::kSpeed);
+  always.scaling_spread = 0.0;
+  DenseIpm<DynQp> forced(f.qp.nv(), f.qp.neq(), f.qp.nin(), always);
+  ASSERT_EQ(forced.solve(f.qp, b).status, Status::kSolved);
+  EXPECT_LE((a.x - b.x).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+// DenseEquilibration itself: Ruiz brings every column and row norm of the KKT matrix near one, the two solution
+// maps are inverse, and the KKT residuals of the original problem at a mapped point are the scaled problem's
+// residuals through the diagonal factors (within rounding).
+TEST(DenseEquilibration, NormsMapsAndResiduals) {
+  std::mt19937 rng(5u);
+  constexpr int nv = 12, neq = 2, nin = 15;
+  DynQp qp(nv, neq, nin);
+  Eigen::VectorXd xstar;
+  legqp::test::random_qp_with_optimum(qp, xstar, rng);
+  legqp::test::badly_scale(qp, xstar, rng, 3.0);
+  legqp::DenseEquilibration<legqp::Dynamic, legqp::Dynamic, legqp::Dynamic> eq(nv, neq, nin);
+  EXPECT_GT(eq.spread(qp), 1e3);
+  ASSERT_TRUE(eq.compute(qp, 25));
+  const DynQp& s = eq.scaled();
+  EXPECT_LT(eq.spread(s), 1.5);
+  for (int j = 0; j < nv; ++j) {
+    const double cn = std::max({s.H.col(j).cwiseAbs().maxCoeff(), s.A.col(j).cwiseAbs().maxCoeff(),
+                                s.C.col(j).cwiseAbs().maxCoeff()});
+    EXPECT_NEAR(cn, 1.0, 0.3) << "column " << j;
+  }
+  DynSol p(nv, neq, nin), back(nv, neq, nin), orig(nv, neq, nin);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  for (auto* v : {&p.x, &p.y, &p.lam_lg, &p.lam_ug, &p.lam_lb, &p.lam_ub})
+    for (Eigen::Index i = 0; i < v->size(); ++i) (*v)[i] = std::abs(nd(rng));
+  eq.to_original(p, orig);
+  eq.to_scaled(orig, back);
+  EXPECT_LE((back.x - p.x).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LE((back.lam_lb - p.lam_lb).cwiseAbs().maxCoeff(), 1e-9 * p.lam_lb.cwiseAbs().maxCoeff());
+  // Stationarity: grad(orig) = D^{-1} grad(scaled) / c, row by row.
+  const Eigen::VectorXd gs = s.H * p.x + s.g + s.A.transpose() * p.y + s.C.transpose() * (p.lam_ug - p.lam_lg) +
+                             (p.lam_ub - p.lam_lb);
+  const Eigen::VectorXd go = qp.H * orig.x + qp.g + qp.A.transpose() * orig.y +
+                             qp.C.transpose() * (orig.lam_ug - orig.lam_lg) + (orig.lam_ub - orig.lam_lb);
+  for (int j = 0; j < nv; ++j)
+    EXPECT_NEAR(go[j], gs[j] / (eq.c() * eq.d()[j]), 1e-9 * (1.0 + std::abs(go[j])));
+  // Equality rows: A x - b = E_A^{-1} (A~ x~ - b~).
+  const Eigen::VectorXd es = s.A * p.x - s.b, eo = qp.A * orig.x - qp.b;
+  for (int r = 0; r < neq; ++r) EXPECT_NEAR(eo[r], es[r] / eq.ea()[r], 1e-9 * (1.0 + std::abs(eo[r])));
 }
 
 // Caller mistakes (tests/support/wrong_sizes.hpp).

@@ -3,6 +3,7 @@
 // degenerate) and small constructed infeasible / unbounded problems. One generator for all folders, so that the
 // folders check their solvers on the same problems for the same seed.
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include <Eigen/Core>
@@ -122,6 +123,37 @@ inline constexpr double kKnownOptimumTol = 5e-9;
 template <class X, class Y>
 double optimum_error(const X& x, const Y& xstar) {
   return (x - xstar).template lpNorm<Eigen::Infinity>() / std::max(1.0, xstar.template lpNorm<Eigen::Infinity>());
+}
+
+/// Rescales a QP and its known optimum as a badly posed copy of the same problem: x = D x', rows of A and C
+/// multiplied by E_A, E_C and the cost by c, every factor 10^u with u uniform in [-span, span]. The optimum becomes
+/// D^{-1} xstar; a solver that is not scale invariant meets data whose norms span up to 10^(4 span).
+template <class Qp, class X>
+void badly_scale(Qp& qp, X& xstar, std::mt19937& rng, double span) {
+  std::uniform_real_distribution<double> ud(-span, span);
+  const int n = qp.nv(), me = qp.neq(), mi = qp.nin();
+  auto factor = [&] { return std::pow(10.0, ud(rng)); };
+  Eigen::VectorXd d(n), ea(me), ec(mi);
+  for (int j = 0; j < n; ++j) d[j] = factor();
+  for (int r = 0; r < me; ++r) ea[r] = factor();
+  for (int r = 0; r < mi; ++r) ec[r] = factor();
+  const double c = factor();
+  qp.H = c * d.asDiagonal() * qp.H * d.asDiagonal();
+  qp.g = c * d.asDiagonal() * qp.g;
+  if (me > 0) {
+    qp.A = ea.asDiagonal() * qp.A * d.asDiagonal();
+    qp.b = ea.asDiagonal() * qp.b;
+  }
+  if (mi > 0) qp.C = ec.asDiagonal() * qp.C * d.asDiagonal();
+  for (int r = 0; r < mi; ++r) {
+    if (finite_lower(qp.lg[r])) qp.lg[r] *= ec[r];
+    if (finite_upper(qp.ug[r])) qp.ug[r] *= ec[r];
+  }
+  for (int j = 0; j < n; ++j) {
+    if (finite_lower(qp.lb[j])) qp.lb[j] /= d[j];
+    if (finite_upper(qp.ub[j])) qp.ub[j] /= d[j];
+    xstar[j] /= d[j];
+  }
 }
 
 /// Degenerate variant: rows tight at the feasible point x0, repeated rows, equal-sided rows, fixed variables, a

@@ -49,6 +49,12 @@ struct IpmSettings {
   double reg_prim = 1e-15;      ///< primal regularisation added to every Hessian block
   double time_budget_s = 0.0;   ///< wall-time budget of one solve, 0 = none
   double warm_floor = 1e-9;     ///< primal-dual warm start keeps slacks and multipliers >= this (HPIPM lam0_min, t0_min)
+  /// DenseIpm only: Ruiz equilibration rounds on the dense problem before the solve (0: the data as given).
+  /// Convergence is still tested on the residuals of the problem as posed. RiccatiIpm does not scale.
+  int scaling_rounds = 10;
+  /// DenseIpm only: equilibrate only when the KKT matrix's nonzero column (or row) norms span more than this
+  /// factor (0: always). On well-scaled problems the Ruiz rounds cost more than they give (docs/status.md).
+  double scaling_spread = 1e3;
 
   /// The status contract's tolerances (docs/status.md): the four residual tolerances, as given.
   [[nodiscard]] constexpr KktTolerance kkt_tolerance() const noexcept {

@@ -1,6 +1,7 @@
 #pragma once
 /// \file admm_common.hpp
-/// \brief Pieces both ADMM solvers share: row classification, rho rules, Ruiz clipping, residual bookkeeping.
+/// \brief Pieces both ADMM solvers share: row classification, rho rules, residual bookkeeping (the Ruiz clipping
+/// is equilibration.hpp's `ruiz_limit`, shared with the dense IPM).
 
 #include <algorithm>
 #include <cmath>
@@ -9,18 +10,14 @@
 #include "legqp/core/numeric.hpp"
 #include "legqp/core/status.hpp"
 #include "legqp/core/timer.hpp"
+#include "legqp/qp/equilibration.hpp"
 #include "legqp/qp/kkt.hpp"
 #include "legqp/solvers/admm_settings.hpp"
 
 namespace legqp::detail::admm {
 
-inline constexpr double kMinScaling = 1e-4;  // Ruiz norms below this are left alone (OSQP MIN_SCALING)
-inline constexpr double kMaxScaling = 1e4;   // and clipped above this (OSQP MAX_SCALING)
 inline constexpr double kEqTol = 1e-4;       // scaled |u - l| below this makes an equality row (OSQP RHO_TOL)
 inline constexpr double kDivTol = 1e-30;     // guards divisions by norms that may vanish
-
-/// Clipping of a Ruiz norm: tiny norms (empty rows or columns) leave the scale unchanged.
-inline double limit_scaling(double v) noexcept { return v < kMinScaling ? 1.0 : (v > kMaxScaling ? kMaxScaling : v); }
 
 /// How a constraint row is treated: no finite side, two-sided/one-sided inequality, or equality.
 enum class RowKind : std::uint8_t { kLoose, kIneq, kEq };

@@ -138,8 +138,8 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
           rownorm_[mg_ + j] = v;
         }
       }
-      for (int j = 0; j < n_; ++j) d_[j] /= std::sqrt(detail::admm::limit_scaling(colnorm_[j]));
-      for (int r = 0; r < m_; ++r) e_[r] /= std::sqrt(detail::admm::limit_scaling(rownorm_[r]));
+      for (int j = 0; j < n_; ++j) d_[j] /= std::sqrt(ruiz_limit(colnorm_[j]));
+      for (int r = 0; r < m_; ++r) e_[r] /= std::sqrt(ruiz_limit(rownorm_[r]));
       double sum = 0.0, qn = 0.0;
       for (int j = 0; j < n_; ++j) {
         double cn = 0.0;
@@ -148,7 +148,7 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
         qn = std::max(qn, std::abs(c_ * d_[j] * qp.g[j]));
       }
       const double mean = n_ > 0 ? sum / n_ : 1.0;
-      c_ /= detail::admm::limit_scaling(std::max(mean, detail::admm::limit_scaling(qn)));
+      c_ /= ruiz_limit(std::max(mean, ruiz_limit(qn)));
     }
   }
 

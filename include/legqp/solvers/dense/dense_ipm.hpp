@@ -9,6 +9,8 @@
 /// and dropped, infinite sides are no constraints; the multipliers of eliminated bounds are recovered
 /// from stationarity. A Hessian that is singular but positive semidefinite is handled by a primal
 /// regularisation of the Newton matrix only (the residuals stay exact); an indefinite one gives kNotConvex.
+/// The problem is Ruiz-equilibrated first (`IpmSettings::scaling_rounds`); the iteration runs on the scaled copy
+/// and tests convergence on the residuals mapped back to the caller's units.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -20,6 +22,7 @@
 #include "legqp/core/storage.hpp"
 #include "legqp/core/timer.hpp"
 #include "legqp/qp/dense_qp.hpp"
+#include "legqp/qp/equilibration.hpp"
 #include "legqp/solvers/ipm/ipm_core.hpp"
 #include "legqp/solvers/ipm_settings.hpp"
 
@@ -42,7 +45,7 @@ class DenseIpm {
   explicit DenseIpm(int nv = NV, int neq = NEQ, int nin = NIN,
                     const IpmSettings& s = IpmSettings::for_mode(IpmMode::kSpeed))
       : settings_(s), nv_(size_or(NV, nv)), neq_(size_or(NEQ, neq)), nin_(size_or(NIN, nin)),
-        kkt_ws_(nv_, neq_, nin_) {
+        kkt_ws_(nv_, neq_, nin_), equil_(nv_, neq_, nin_), ssol_(nv_, neq_, nin_) {
     nh_ = nv_ + nin_;
     allocate(x_, nv_);
     allocate(dx_, nv_);
@@ -84,21 +87,28 @@ class DenseIpm {
     }
     info.status = validate(qp);
     if (info.status != Status::kSolved) return finish_invalid(sol, info, clock);
-    if (!analyse(qp)) {
+    // The iteration runs on `work` (the equilibrated copy, or qp itself) and its point `wsol`.
+    scaled_ = settings_.scaling_rounds > 0 &&
+              (settings_.scaling_spread <= 0.0 || equil_.spread(qp) > settings_.scaling_spread) &&
+              equil_.compute(qp, settings_.scaling_rounds);
+    const Problem& work = scaled_ ? equil_.scaled() : qp;
+    Solution& wsol = scaled_ ? ssol_ : sol;
+    if (scaled_ && ws != WarmStart::kNone) equil_.to_scaled(sol, ssol_);
+    if (!analyse(work)) {
       info.status = Status::kPrimalInfeasible;
       return finish_invalid(sol, info, clock);
     }
     // Convexity probe on H (fixed variables decoupled); its factor also gives the equality-QP minimiser.
     reg_ = settings_.reg_prim;
     set_point_zero();
-    compute_residuals(qp, false);
-    detail::CholResult probe = factorize(qp, false);
+    compute_residuals(work, false);
+    detail::CholResult probe = factorize(work, false);
     ++info.factorizations;
     if (probe == detail::CholResult::kSingular) {
       // Singular: positive semidefinite if a small shift makes it definite.
-      const double scale = 1.0 + (nv_ > 0 ? qp.H.diagonal().cwiseAbs().maxCoeff() : 0.0);
+      const double scale = 1.0 + (nv_ > 0 ? work.H.diagonal().cwiseAbs().maxCoeff() : 0.0);
       reg_ = 1e-8 * scale;
-      const detail::CholResult again = factorize(qp, false);
+      const detail::CholResult again = factorize(work, false);
       ++info.factorizations;
       if (again == detail::CholResult::kIndefinite) probe = again;
       psd_reg_ = 1e-10 * scale;
@@ -117,12 +127,13 @@ class DenseIpm {
       }
       init_slacks(false);
     } else {
-      load_warm(sol, ws == WarmStart::kPrimalDual);
+      load_warm(wsol, ws == WarmStart::kPrimalDual);
     }
     reg_ = std::max(settings_.reg_prim, psd_reg_);
 
     Status st = detail::mehrotra_loop(*this, settings_, clock, info);
-    write_solution(qp, sol);
+    write_solution(work, wsol);
+    if (scaled_) equil_.to_original(ssol_, sol);
     info.objective = objective(qp, sol.x);
     if (st == Status::kSolved && !sol.all_finite()) st = Status::kNumericalFailure;
     if ((st == Status::kMaxIterations || st == Status::kNumericalFailure) && looks_infeasible())
@@ -323,7 +334,7 @@ class DenseIpm {
       add_jt(qp, yh_, rg_);
       for (int i = 0; i < 2 * nh_; ++i) {
         if (mask_[i] == 0.0) continue;
-        ineq = std::max(ineq, std::abs(rd_[i]));
+        ineq = std::max(ineq, std::abs(rd_[i]) * side_unscale(i < nh_ ? i : i - nh_));
         const double c = lam_[i] * t_[i];
         comp = std::max(comp, c);
         sum += c;
@@ -333,12 +344,30 @@ class DenseIpm {
     }
     for (int j = 0; j < nv_; ++j)
       if (fixed_[j] != 0.0) rg_[j] = 0.0;
-    res_stat_ = nv_ > 0 ? rg_.template lpNorm<Eigen::Infinity>() : 0.0;
-    res_eq_ = neq_ > 0 ? re_.template lpNorm<Eigen::Infinity>() : 0.0;
+    // The residuals of the problem as posed (the equilibration's diagonal maps), which the exit test reads.
+    if (scaled_) {
+      res_stat_ = 0.0;
+      for (int j = 0; j < nv_; ++j) res_stat_ = std::max(res_stat_, std::abs(rg_[j]) / equil_.d()[j]);
+      res_stat_ /= equil_.c();
+      res_eq_ = 0.0;
+      for (int e = 0; e < neq_; ++e) res_eq_ = std::max(res_eq_, std::abs(re_[e]) / equil_.ea()[e]);
+      comp /= equil_.c();
+    } else {
+      res_stat_ = nv_ > 0 ? rg_.template lpNorm<Eigen::Infinity>() : 0.0;
+      res_eq_ = neq_ > 0 ? re_.template lpNorm<Eigen::Infinity>() : 0.0;
+    }
     res_ineq_ = ineq;
     res_comp_ = comp;
     mu_ = num_sides_ > 0 ? sum / num_sides_ : 0.0;
     return mu_;
+  }
+
+  // Factor from a side's scaled residual to the original's: a variable bound's is d_j (x = D x~), a row's 1 / e_r.
+  double side_unscale(int i) const noexcept {
+    if (!scaled_) return 1.0;
+    if (i < nv_) return equil_.d()[i];
+    if constexpr (kHasIneq) return 1.0 / equil_.ec()[i - nv_];
+    return 1.0;
   }
 
   // g += J' y for a row-space vector y (nh): boxes then C' y_g.
@@ -352,7 +381,7 @@ class DenseIpm {
     // speed_abs stops on mu as HPIPM does, and on stationarity too (as RiccatiIpm): shortened steps from a far
     // warm start can reach a small mu away from stationarity.
     if (settings_.abs_form)
-      return mu <= settings_.tol_comp && res_eq_ <= settings_.tol_stat && res_ineq_ <= settings_.tol_stat &&
+      return (scaled_ ? mu / equil_.c() : mu) <= settings_.tol_comp && res_eq_ <= settings_.tol_stat && res_ineq_ <= settings_.tol_stat &&
              res_stat_ <= settings_.tol_stat && res_comp_ <= settings_.tol_comp;
     return res_stat_ <= settings_.tol_stat && res_eq_ <= settings_.tol_eq && res_ineq_ <= settings_.tol_ineq &&
            res_comp_ <= settings_.tol_comp;
@@ -614,6 +643,9 @@ class DenseIpm {
   IpmSettings settings_;
   int nv_, neq_, nin_, nh_ = 0;
   DenseKktWorkspace<NV, NEQ, NIN> kkt_ws_;
+  DenseEquilibration<NV, NEQ, NIN> equil_;
+  Solution ssol_;        // the iterate's solution in the scaled space
+  bool scaled_ = false;  // this solve runs on equil_.scaled()
   const Problem* qp_ = nullptr;
   BigVec<NV> x_, dx_, rg_, gt_, tmp_, gtil_, sx_, fixed_, xfix_;
   BigVec<NEQ> y_, dy_, re_, etmp_, sy_, rho_e_;

@@ -20,8 +20,10 @@
 /// ProxQP's criteria: on the multiplier step (dy, dz) of an inner solve for primal infeasibility, on the primal step
 /// dx of an outer iteration for dual infeasibility (unbounded objective).
 ///
-/// Not carried over from ProxQP: Ruiz equilibration (the data are used as given), the GPDAL merit variant (the
-/// primal merit above is PDAL with the dual variables eliminated) and the closest-feasible mode.
+/// Ruiz equilibration as ProxQP's preconditioner, but only for badly scaled data (`scaling_spread`), so that
+/// well-scaled problems are solved exactly as posed; on a scaled problem ProxQP's test reads the scaled residuals
+/// and the contract the original ones. Not carried over from ProxQP: the GPDAL merit variant (the primal merit
+/// above is PDAL with the dual variables eliminated) and the closest-feasible mode.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -36,12 +38,12 @@
 #include "legqp/core/storage.hpp"
 #include "legqp/core/timer.hpp"
 #include "legqp/qp/dense_qp.hpp"
+#include "legqp/qp/equilibration.hpp"
 #include "legqp/solvers/dense/detail/dense_input.hpp"
 #include "legqp/solvers/dense/detail/alm_ldlt.hpp"
 
 namespace legqp {
 
-/// \brief Settings of ProxAlm. Defaults are ProxQP's (proxsuite `settings.hpp`, solver-notes §4.3).
 /// \brief Newton-system factorisation of ProxAlm (ProxQP's dense_backend_choice).
 enum class ProxAlmBackend {
   kAutomatic,   ///< primal Cholesky while neq + active rows <= nv, else primal-dual (ProxQP: Automatic)
@@ -49,6 +51,7 @@ enum class ProxAlmBackend {
   kPrimal,      ///< Cholesky of H + rho I + A'A/mu_eq + C_act'C_act/mu_in (falls back to primal-dual if it fails)
 };
 
+/// \brief Settings of ProxAlm. Defaults are ProxQP's (proxsuite `settings.hpp`, solver-notes §4.3).
 struct ProxAlmSettings {
   double eps_abs = 1e-5;              ///< absolute tolerance on primal and dual residuals (ProxQP eps_abs 1e-5)
   double eps_rel = 0.0;               ///< relative tolerance (ProxQP eps_rel 0)
@@ -83,6 +86,11 @@ struct ProxAlmSettings {
   /// ProxQP's own test passes short of it the outer loop goes on for up to 10 more rounds, then returns the
   /// point as kSolvedInaccurate.
   double kkt_tol = 1e-6;
+  /// Ruiz equilibration rounds (ProxQP preconditioner_max_iter 10; 0: the data as given), applied only when the
+  /// KKT matrix's column or row norms span more than `scaling_spread` (0: always; ProxQP always scales). The
+  /// contract is still checked on the problem as posed.
+  int scaling_rounds = 10;
+  double scaling_spread = 1e3;  ///< see scaling_rounds
 };
 
 namespace detail {
@@ -117,7 +125,9 @@ class ProxAlm {
         neq_(size_or(NEQ, neq)),
         nin_(size_or(NIN, nin)),
         llt_(size_or(NV, nv)),
-        kkt_ws_(n_, neq_, nin_) {
+        kkt_ws_(n_, neq_, nin_),
+        equil_(n_, neq_, nin_),
+        ssol_(n_, neq_, nin_) {
     const int nk = n_ + neq_ + nin_;
     for (auto* v : {&x_, &xe_, &grad_, &dx_, &zb_, &zbe_, &hdx_, &hx_, &tmp_n_}) allocate(*v, n_);
     for (auto* v : {&y_, &ye_, &ax_, &adx_}) allocate(*v, neq_);
@@ -151,6 +161,23 @@ class ProxAlm {
   [[nodiscard]] KktTolerance kkt_tolerance() const noexcept { return KktTolerance::uniform(settings_.kkt_tol); }
 
   SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
+    SolveInfo info = solve_once(qp, sol, ws, true);
+    if (scaled_ && info.status == Status::kSolvedInaccurate) {
+      // Solved on the scaled problem but short of the contract in the caller's units (the rounding of multipliers
+      // that the scaling made large): more rounds on the problem as posed, from that point.
+      const SolveInfo first = info;
+      const int first_inner = inner_total_;
+      info = solve_once(qp, sol, WarmStart::kPrimalDual, false);
+      info.iterations += first.iterations;
+      info.factorizations += first.factorizations;
+      info.solve_time_s += first.solve_time_s;
+      inner_total_ += first_inner;
+    }
+    return info;
+  }
+
+ private:
+  SolveInfo solve_once(const Problem& qp, Solution& sol, WarmStart ws, bool may_scale) noexcept {
     Stopwatch clock;
     SolveInfo info;
     info_ = &info;
@@ -160,9 +187,14 @@ class ProxAlm {
       return finish(qp, sol, info, clock, false);
     }
     const Settings& s = settings_;
+    // The iteration runs on `work`: the Ruiz-equilibrated copy when the data are badly scaled, else qp itself.
+    scaled_ = may_scale && s.scaling_rounds > 0 && (s.scaling_spread <= 0.0 || equil_.spread(qp) > s.scaling_spread) &&
+              equil_.compute(qp, s.scaling_rounds);
+    const Problem& work = scaled_ ? equil_.scaled() : qp;
+    if (scaled_ && ws != WarmStart::kNone) equil_.to_scaled(sol, ssol_);
     const double eps_in_min = std::min(s.eps_abs, s.eps_in_min);
     rho_ = s.rho;
-    hnorm_ = qp.H.cwiseAbs().maxCoeff();
+    hnorm_ = work.H.cwiseAbs().maxCoeff();
     if (ws != WarmStart::kPrimalDual || !have_mu_) {
       mu_eq_ = s.mu_eq;
       mu_in_ = s.mu_in;
@@ -171,7 +203,7 @@ class ProxAlm {
     factored_ = false;
     ata_ready_ = false;
     force_primal_dual_ = false;
-    start_point(qp, sol, ws, info);
+    start_point(work, scaled_ ? ssol_ : sol, ws, info);
 
     double eta_ext0 = std::pow(s.mu_update_factor, s.alpha_bcl);
     double eta_ext = eta_ext0;
@@ -184,10 +216,10 @@ class ProxAlm {
         return finish(qp, sol, info, clock, true);
       }
       double pri = 0, dua = 0, pri_scale = 0, dua_scale = 0;
-      residuals(qp, pri, dua, pri_scale, dua_scale);
+      residuals(work, pri, dua, pri_scale, dua_scale);
       info.res_eq = pri;
       info.res_stat = dua;
-      const double comp = complementarity(qp);
+      const double comp = complementarity(work);
       info.res_comp = comp;
       if (!std::isfinite(pri) || !std::isfinite(dua)) {
         info.status = Status::kNumericalFailure;
@@ -195,11 +227,11 @@ class ProxAlm {
       }
       if (pri <= s.eps_abs + s.eps_rel * pri_scale && dua <= s.eps_abs + s.eps_rel * dua_scale &&
           (!s.check_complementarity || comp <= s.eps_abs + s.eps_rel * std::max(pri_scale, dua_scale)) &&
-          gap_ok(qp)) {
+          gap_ok(work)) {
         // ProxQP's test passed; the contract also wants the KKT residual within kkt_tol. Short of it, go on
         // iterating (the inner tolerance keeps falling) for a few more outer rounds before giving the point as
         // it is (then kSolvedInaccurate).
-        write_point(sol);
+        export_point(sol);
         if (kkt_tolerance().admits(kkt_residual(qp, sol, kkt_ws_)) || ++contract_rounds > kContractRounds) {
           info.status = Status::kSolved;
           return finish(qp, sol, info, clock, true);
@@ -217,21 +249,21 @@ class ProxAlm {
       ye_ = y_;
       ze_ = z_;
       zbe_ = zb_;
-      const Status st = inner_solve(qp, eta_in, clock);
+      const Status st = inner_solve(work, eta_in, clock);
       if (st != Status::kSolved) {
         info.status = st;
         return finish(qp, sol, info, clock, true);
       }
-      if (primal_infeasible(qp)) {
+      if (primal_infeasible(work)) {
         info.status = Status::kPrimalInfeasible;
         return finish(qp, sol, info, clock, false);
       }
-      if (dual_infeasible(qp)) {
+      if (dual_infeasible(work)) {
         info.status = Status::kDualInfeasible;
         return finish(qp, sol, info, clock, false);
       }
       double pri_new = 0, dua_new = 0, ps = 0, ds = 0;
-      residuals(qp, pri_new, dua_new, ps, ds);
+      residuals(work, pri_new, dua_new, ps, ds);
       if (pri_new <= eta_ext || inner_total_ > s.safe_guard) {
         eta_ext *= std::pow(mu_in_, s.beta_bcl);
         eta_in = std::max(eta_in * mu_in_, eps_in_min);
@@ -252,7 +284,6 @@ class ProxAlm {
     return finish(qp, sol, info, clock, true);
   }
 
- private:
   // Upper/lower shifted residual sides of a constraint value v with bounds l, u and prox multiplier ze.
   static double z_of(double v, double l, double u, double ze, double mu) noexcept {
     double z = 0.0;
@@ -654,16 +685,30 @@ class ProxAlm {
     sol.lam_lb = (-zb_).cwiseMax(0.0);
   }
 
+  // The iterate as a solution of the caller's problem (through the scaled point when equilibrated).
+  void export_point(Solution& sol) noexcept {
+    if (!scaled_) {
+      write_point(sol);
+      return;
+    }
+    write_point(ssol_);
+    equil_.to_original(ssol_, sol);
+  }
+
   SolveInfo finish(const Problem& qp, Solution& sol, SolveInfo& info, const Stopwatch& clock,
                    bool write) noexcept {
     if (write) {
-      write_point(sol);
+      export_point(sol);
       if (info.status == Status::kSolved && !sol.all_finite()) info.status = Status::kNumericalFailure;
       if (legqp::all_finite(sol.x)) info.objective = objective(qp, sol.x);
       apply_contract(info, kkt_residual(qp, sol, kkt_ws_), kkt_tolerance());
     } else if (info.status == Status::kPrimalInfeasible || info.status == Status::kDualInfeasible) {
       // Keep the last iterate for inspection; the status says it is not a solution.
-      sol.x = x_;
+      if (scaled_) {
+        sol.x = x_.cwiseProduct(equil_.d());
+      } else {
+        sol.x = x_;
+      }
     }
     if (info.status != Status::kSolved) have_mu_ = false;
     info_ = nullptr;
@@ -678,6 +723,7 @@ class ProxAlm {
   static constexpr int kContractRounds = 10;  // outer rounds past ProxQP's test while the contract is not met
   double rho_ = 0.0, mu_eq_ = 0.0, mu_in_ = 0.0, hnorm_ = 0.0;
   bool have_mu_ = false, factored_ = false;
+  bool scaled_ = false;  // this solve runs on equil_.scaled()
   SolveInfo* info_ = nullptr;
 
   BigVec<NV> x_, xe_, grad_, dx_, zb_, zbe_, hdx_, hx_, tmp_n_;
@@ -693,6 +739,8 @@ class ProxAlm {
   detail::AlmIntVec<NV> actb_, fact_actb_;
   BigVec<NB> bp_a_, bp_c0_, bp_c1_;
   detail::AlmIntVec<NB> bp_i_;
+  DenseEquilibration<NV, NEQ, NIN> equil_;
+  Solution ssol_;  // the iterate in the scaled space
 };
 
 /// ProxAlm takes dense QPs only.

@@ -370,11 +370,11 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
           w_);
       for_each_stage(
           [&](int k, auto& w) {
-            for (int i = 0; i < w.du.size(); ++i) w.du[i] /= std::sqrt(detail::admm::limit_scaling(w.ncu[i]));
+            for (int i = 0; i < w.du.size(); ++i) w.du[i] /= std::sqrt(ruiz_limit(w.ncu[i]));
             if (k > 0)
-              for (int i = 0; i < w.dx.size(); ++i) w.dx[i] /= std::sqrt(detail::admm::limit_scaling(w.ncx[i]));
-            for (int i = 0; i < w.e.size(); ++i) w.e[i] /= std::sqrt(detail::admm::limit_scaling(w.nrow[i]));
-            for (int i = 0; i < w.edyn.size(); ++i) w.edyn[i] /= std::sqrt(detail::admm::limit_scaling(w.ndyn[i]));
+              for (int i = 0; i < w.dx.size(); ++i) w.dx[i] /= std::sqrt(ruiz_limit(w.ncx[i]));
+            for (int i = 0; i < w.e.size(); ++i) w.e[i] /= std::sqrt(ruiz_limit(w.nrow[i]));
+            for (int i = 0; i < w.edyn.size(); ++i) w.edyn[i] /= std::sqrt(ruiz_limit(w.ndyn[i]));
           },
           w_);
       // Cost scaling: mean column norm of the scaled P against the scaled gradient.
@@ -399,7 +399,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
           },
           w_, qp.stages);
       const double mean = count > 0 ? sum / count : 1.0;
-      const double measure = detail::admm::limit_scaling(std::max(mean, detail::admm::limit_scaling(qn)));
+      const double measure = ruiz_limit(std::max(mean, ruiz_limit(qn)));
       c_ /= measure;
     }
   }
