@@ -467,6 +467,26 @@ OcpQp<LpLayout> bounded_lp() {
   return qp;
 }
 
+// bounded_lp with one input that loses its box while its cost stays: unbounded below.
+OcpQp<LpLayout> unbounded_lp() {
+  auto qp = bounded_lp();
+  qp.stage<1>().lbu[0] = -legqp::kInf;
+  qp.stage<1>().ubu[0] = legqp::kInf;
+  return qp;
+}
+
+// bounded_lp with a row asking for more than the boxes allow: infeasible.
+OcpQp<LpLayout> infeasible_row_lp() {
+  auto qp = bounded_lp();
+  auto& st = qp.stage<2>();
+  st.C.setZero();
+  st.D.setZero();
+  st.D(0, 0) = 1.0;
+  st.lg[0] = 2.0;
+  st.ug[0] = 3.0;
+  return qp;
+}
+
 enum class Expect { kFeasible, kInfeasible, kUnbounded };
 
 template <class L>
@@ -507,21 +527,60 @@ TEST(RiccatiIpmBadInput, ValidButHardDataGetsAnHonestStatus) {
     expect_honest(qp, Expect::kFeasible, "q 1e300");
   }
   expect_honest(bounded_lp(), Expect::kFeasible, "bounded LP");
-  {
-    auto qp = bounded_lp();  // one input loses its box while its cost stays: unbounded below
-    qp.stage<1>().lbu[0] = -legqp::kInf;
-    qp.stage<1>().ubu[0] = legqp::kInf;
-    expect_honest(qp, Expect::kUnbounded, "unbounded LP");
-  }
-  {
-    auto qp = bounded_lp();  // a row asking for more than the boxes allow
-    auto& st = qp.stage<2>();
-    st.C.setZero();
-    st.D.setZero();
-    st.D(0, 0) = 1.0;
-    st.lg[0] = 2.0;
-    st.ug[0] = 3.0;
-    expect_honest(qp, Expect::kInfeasible, "infeasible row");
+  expect_honest(unbounded_lp(), Expect::kUnbounded, "unbounded LP");
+  expect_honest(infeasible_row_lp(), Expect::kInfeasible, "infeasible row");
+}
+
+// Certificates (as DenseIpm's, on the stage structure): the modes with the iterations for it (balance, robust)
+// return kPrimalInfeasible on contradictory rows, on a state box the dynamics cannot reach and on the shared MPC
+// with a force row that asks more than its box allows, and kDualInfeasible on an LP unbounded below. They never
+// certify a feasible, bounded problem (the shared MPC problems and the random ones of this file).
+TEST(RiccatiIpmStatus, CertificatesOfInfeasibleAndUnboundedProblems) {
+  for (IpmMode m : {IpmMode::kBalance, IpmMode::kRobust}) {
+    SCOPED_TRACE(std::string(legqp::to_string(m)));
+    auto status = [&](const auto& qp) {
+      using Qp = std::remove_cvref_t<decltype(qp)>;
+      auto solver = std::make_unique<RiccatiIpm<Qp>>(IpmSettings::for_mode(m));
+      auto sol = std::make_unique<legqp::OcpSolution<typename Qp::layout>>();
+      const auto info = solver->solve(qp, *sol);
+      EXPECT_TRUE(sol->all_finite());
+      return info.status;
+    };
+    EXPECT_EQ(status(infeasible_row_lp()), Status::kPrimalInfeasible);
+    EXPECT_EQ(status(unbounded_lp()), Status::kDualInfeasible);
+    {
+      std::mt19937 rng(41u);
+      OcpQp<SmallLayout> qp;
+      make_random(qp, rng, false);
+      EXPECT_EQ(status(qp), Status::kSolved);
+      qp.stage<1>().A.setZero();  // x_2 = 0 whatever the inputs, and its box asks for [1, 2]
+      qp.stage<1>().B.setZero();
+      qp.stage<1>().b.setZero();
+      qp.stage<2>().lbx[0] = 1.0;
+      qp.stage<2>().ubx[0] = 2.0;
+      EXPECT_EQ(status(qp), Status::kPrimalInfeasible);
+    }
+    for (const char* file : {"data/ocp/qp_N10.json", "data/ocp/qp_N20.json"}) {
+      SCOPED_TRACE(file);
+      if (std::string(file).find("N10") != std::string::npos) {
+        auto qp = load_file<10>(file);
+        EXPECT_EQ(status(*qp), Status::kSolved);
+        // Stage 3: a general row on one boxed, free force alone, asking 10 N above its upper bound.
+        auto& st = qp->template stage<3>();
+        int j = -1;
+        for (int i = 0; i < st.nbu && j < 0; ++i)
+          if (st.lbu[i] < st.ubu[i] && legqp::finite_upper(st.ubu[i])) j = i;
+        ASSERT_GE(j, 0);
+        st.C.row(0).setZero();
+        st.D.row(0).setZero();
+        st.D(0, st.idxbu[j]) = 1.0;
+        st.lg[0] = st.ubu[j] + 10.0;
+        st.ug[0] = legqp::kInf;
+        EXPECT_EQ(status(*qp), Status::kPrimalInfeasible);
+      } else {
+        EXPECT_EQ(status(*load_file<20>(file)), Status::kSolved);
+      }
+    }
   }
 }
 

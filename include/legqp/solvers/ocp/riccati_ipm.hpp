@@ -279,12 +279,7 @@ class RiccatiIpm {
       }
     }
     if (ws == WarmStart::kNone) {
-      if (probe == detail::CholResult::kOk) {
-        solve_newton(qp, /*barrier=*/false);
-        apply_primal_step(1.0);
-        apply_dual_step(1.0);
-      }
-      init_slacks(qp, /*keep_dual=*/false);
+      cold_start(qp, probe == detail::CholResult::kOk);
     } else {
       load_warm(qp, sol, ws == WarmStart::kPrimalDual);
     }
@@ -303,12 +298,7 @@ class RiccatiIpm {
       compute_residuals(qp, /*with_ineq=*/false);
       const detail::CholResult cold = factorize(qp, /*barrier=*/false);
       ++info.factorizations;
-      if (cold == detail::CholResult::kOk) {
-        solve_newton(qp, /*barrier=*/false);
-        apply_primal_step(1.0);
-        apply_dual_step(1.0);
-      }
-      init_slacks(qp, /*keep_dual=*/false);
+      cold_start(qp, cold == detail::CholResult::kOk);
       reg_ = settings_.reg_prim;
       st = detail::mehrotra_loop(*this, settings_, clock, info);
       info.iterations += warm_iterations;
@@ -327,6 +317,17 @@ class RiccatiIpm {
   [[nodiscard]] KktTolerance kkt_tolerance() const noexcept { return settings_.kkt_tolerance(); }
 
  private:
+  // The cold start from the zero point: one Newton step of the equality-constrained problem when its
+  // factorisation (the probe's) succeeded, which satisfies the dynamics, then HPIPM's slacks and multipliers.
+  void cold_start(const Problem& qp, bool factored) noexcept {
+    if (factored) {
+      solve_newton(qp, /*barrier=*/false);
+      apply_primal_step(1.0);
+      apply_dual_step(1.0);
+    }
+    init_slacks(qp, /*keep_dual=*/false);
+  }
+
   using Work = StageArray<Layout, detail::RiccatiIpmStage>;
   template <class E>
   friend Status detail::mehrotra_loop(E&, const IpmSettings&, const Stopwatch&, SolveInfo&) noexcept;
@@ -342,6 +343,7 @@ class RiccatiIpm {
   void ipm_step_lengths(double& ap, double& ad) noexcept { step_lengths(ap, ad); }
   double ipm_trial_mu(double ap, double ad) noexcept { return trial_mu(ap, ad); }
   void ipm_store_corr() noexcept { store_corr(); }
+  Status ipm_infeasibility() noexcept { return certificate(*qp_); }
   void ipm_update(double ap, double ad) noexcept {
     apply_primal_step(ap);
     apply_dual_step(ad);
@@ -1014,6 +1016,159 @@ class RiccatiIpm {
         },
         work_);
     return ok && std::isfinite(mu_);
+  }
+
+  // ---- infeasibility certificates ---------------------------------------------------------------
+  // Read off a diverging iterate, as DenseIpm does on its dense rows, here on the stage structure (tolerances
+  // relative to the size of the data; the primal cut far tighter than its margin, so that a feasible problem
+  // cannot pass it). With w = the multiplier part of stationarity (B'pi_k + J_u'(lam_u - lam_l) in u,
+  // A'pi_k - pi_{k-1} + J_x'(lam_u - lam_l) in x):
+  //  primal: w ~ 0 on the free variables and b'pi + lo'lam_l - up'lam_u + (x0, ufix)'w > 0: for every feasible
+  //          point that sum would be <= 0, so none exists;
+  //  dual:   a direction d = (u, x) / |(u, x)| of the free variables with H d ~ 0, the dynamics homogeneous in d,
+  //          J d inside the recession cone of the finite sides and r'u + q'x < 0 along it: the cost is unbounded.
+  // The stage workspaces' step vectors (du, dx, dpi) serve as scratch: the next Newton solve overwrites them.
+  Status certificate(const Problem& qp) noexcept {
+    double nd = 0.0, nz = 0.0, sj = 1.0, sb = 1.0, sg = 1.0;
+    for_each_stage(
+        [&](int k, const auto& st, auto& w) {
+          using St = detail::Bare<decltype(st)>;
+          constexpr int nh = St::nbu + St::nbx + St::ng;
+          if constexpr (St::nx_next > 0) {
+            nd = std::max(nd, w.pi.template lpNorm<Eigen::Infinity>());
+            sj = std::max(sj, 1.0 + std::max(max_abs(st.A), max_abs(st.B)));
+            sb = std::max(sb, 1.0 + st.b.template lpNorm<Eigen::Infinity>());
+          }
+          if constexpr (St::ng > 0) sj = std::max(sj, 1.0 + std::max(max_abs(st.C), max_abs(st.D)));
+          for (int i = 0; i < nh; ++i) {
+            double lo, up;
+            detail::row_bounds(st, i, lo, up);
+            if (w.mask[i] != 0.0) sb = std::max(sb, 1.0 + std::abs(lo));
+            if (w.mask[nh + i] != 0.0) sb = std::max(sb, 1.0 + std::abs(up));
+          }
+          for (int i = 0; i < 2 * nh; ++i) nd = std::max(nd, w.mask[i] * w.lam[i]);
+          for (int j = 0; j < St::nu; ++j) {
+            if (w.fixed[j] == 0.0) nz = std::max(nz, std::abs(w.u[j]));
+            sg = std::max(sg, 1.0 + std::abs(st.r[j]));
+          }
+          if (k > 0 || !kX0Given) nz = std::max(nz, max_abs(w.x));
+          for (int j = 0; j < St::nx; ++j) sg = std::max(sg, 1.0 + std::abs(st.q[j]));
+        },
+        qp.stages, work_);
+    if (nd > 1e6 && primal_certificate(qp, nd, sj, sb)) return Status::kPrimalInfeasible;
+    if (nz > 1e6 * sb && dual_certificate(qp, nz, sj, sg)) return Status::kDualInfeasible;
+    return Status::kSolved;
+  }
+
+  // x_0 is data (qp.x0), not a variable, when the first stage has states.
+  static constexpr bool kX0Given = Problem::nx0 > 0;
+
+  template <class M>
+  static double max_abs(const M& m) noexcept {
+    return m.size() > 0 ? m.cwiseAbs().maxCoeff() : 0.0;
+  }
+
+  bool primal_certificate(const Problem& qp, double nd, double sj, double sb) noexcept {
+    double cut = 0.0;
+    for_each_stage(
+        [&](int, const auto& st, auto& w) {
+          using St = detail::Bare<decltype(st)>;
+          constexpr int nh = St::nbu + St::nbx + St::ng;
+          w.du.setZero();
+          w.dx.setZero();
+          if constexpr (St::nx_next > 0) {
+            detail::pat_add_tmul(w.b_pat, st.B, w.pi, w.du);
+            detail::pat_add_tmul(w.a_pat, st.A, w.pi, w.dx);
+            cut += st.b.dot(w.pi);
+          }
+          Vec<nh> y;
+          for (int i = 0; i < nh; ++i) {
+            double lo, up;
+            detail::row_bounds(st, i, lo, up);
+            const double ll = w.mask[i] * w.lam[i], lu = w.mask[nh + i] * w.lam[nh + i];
+            y[i] = lu - ll;
+            if (ll != 0.0) cut += lo * ll;
+            if (lu != 0.0) cut -= up * lu;
+          }
+          detail::add_jt(st, w, y, w.du, w.dx);
+        },
+        qp.stages, work_);
+    for_each_step(
+        [&](int, auto cur, auto nxt) {
+          const auto& [st, w] = cur;
+          auto& [stn, wn] = nxt;
+          (void)st;
+          (void)stn;
+          wn.dx -= w.pi;
+        },
+        qp.stages, work_);
+    double wfree = 0.0;
+    for_each_stage(
+        [&](int k, auto& w) {
+          using Wk = detail::Bare<decltype(w)>;
+          for (int j = 0; j < Wk::nu; ++j) {
+            if (w.fixed[j] != 0.0) cut += w.ufix[j] * w.du[j];
+            else wfree = std::max(wfree, std::abs(w.du[j]));
+          }
+          if (k == 0 && kX0Given) {
+            if constexpr (Wk::nx == Problem::nx0 && Wk::nx > 0) cut += qp.x0.dot(w.dx);
+          } else {
+            wfree = std::max(wfree, max_abs(w.dx));
+          }
+        },
+        work_);
+    return wfree <= 1e-9 * sj * nd && cut > 1e-6 * sb * nd;
+  }
+
+  bool dual_certificate(const Problem& qp, double nz, double sj, double sg) noexcept {
+    constexpr double eps = 1e-6;
+    double gd = 0.0, hd = 0.0, eq = 0.0, hscale = 1.0;
+    bool in_cone = true;
+    // The direction: free inputs and the states that are variables, scaled to unit norm.
+    for_each_stage(
+        [&](int k, auto& w) {
+          using Wk = detail::Bare<decltype(w)>;
+          for (int j = 0; j < Wk::nu; ++j) w.du[j] = w.fixed[j] != 0.0 ? 0.0 : w.u[j] / nz;
+          if (k == 0 && kX0Given) w.dx.setZero();
+          else w.dx = w.x / nz;
+        },
+        work_);
+    for_each_stage(
+        [&](int, const auto& st, auto& w) {
+          using St = detail::Bare<decltype(st)>;
+          constexpr int nh = St::nbu + St::nbx + St::ng;
+          gd += st.r.dot(w.du) + st.q.dot(w.dx);
+          hscale = std::max({hscale, 1.0 + max_abs(st.R), 1.0 + max_abs(st.Q), 1.0 + max_abs(st.S)});
+          Vec<St::nu> hu;
+          Vec<St::nx> hx;
+          detail::gemm_set(hu, st.R, w.du);
+          detail::gemm_add(hu, st.S, w.dx);
+          detail::gemm_set(hx, st.Q, w.dx);
+          detail::gemm_add(hx, st.S.transpose(), w.du);
+          for (int j = 0; j < St::nu; ++j)
+            if (w.fixed[j] == 0.0) hd = std::max(hd, std::abs(hu[j]));
+          hd = std::max(hd, max_abs(hx));
+          Vec<nh> v;
+          detail::constraint_values(st, w, w.du, w.dx, v);
+          for (int i = 0; i < nh; ++i) {
+            if (w.mask[i] != 0.0 && v[i] < -eps * sj) in_cone = false;
+            if (w.mask[nh + i] != 0.0 && v[i] > eps * sj) in_cone = false;
+          }
+        },
+        qp.stages, work_);
+    if (!in_cone || !(gd < -eps * sg)) return false;
+    for_each_step(
+        [&](int, auto cur, auto nxt) {
+          const auto& [st, w] = cur;
+          auto& [stn, wn] = nxt;
+          (void)stn;
+          w.dpi = -wn.dx;
+          detail::pat_add_mul(w.a_pat, st.A, w.dx, w.dpi);
+          detail::pat_add_mul(w.b_pat, st.B, w.du, w.dpi);
+          eq = std::max(eq, max_abs(w.dpi));
+        },
+        qp.stages, work_);
+    return hd <= eps * hscale && eq <= eps * sj;
   }
 
   // Diverging multipliers while the primal residual stalls: the constraints are contradictory.
