@@ -231,10 +231,11 @@ inline bool solve_equality_ocp(const std::vector<DynStage>& s, const VectorXd& x
     if (k + 1 < K) {
       for (int i = 0; i < a.A.rows(); ++i) {
         Row r{VectorXd::Zero(nz), -a.b[i], k, 0, i};
-        r.a.segment(ou[k], a.nu) = a.B.row(i).transpose();
-        if (k == 0) {
+        // Rows of a matrix without columns (nu or nx = 0) are not taken: Eigen offsets a null pointer there.
+        if (a.nu > 0) r.a.segment(ou[k], a.nu) = a.B.row(i).transpose();
+        if (a.nx > 0 && k == 0) {
           r.e -= a.A.row(i).dot(x0);
-        } else {
+        } else if (a.nx > 0) {
           r.a.segment(ox[k], a.nx) = a.A.row(i).transpose();
         }
         r.a[ox[k + 1] + i] -= 1.0;
@@ -244,10 +245,10 @@ inline bool solve_equality_ocp(const std::vector<DynStage>& s, const VectorXd& x
     for (int i = 0; i < a.C.rows(); ++i) {
       if (a.lg[i] != a.ug[i]) continue;
       Row r{VectorXd::Zero(nz), a.lg[i], k, 1, i};
-      r.a.segment(ou[k], a.nu) = a.D.row(i).transpose();
-      if (k == 0) {
+      if (a.nu > 0) r.a.segment(ou[k], a.nu) = a.D.row(i).transpose();
+      if (a.nx > 0 && k == 0) {
         r.e -= a.C.row(i).dot(x0);
-      } else {
+      } else if (a.nx > 0) {
         r.a.segment(ox[k], a.nx) = a.C.row(i).transpose();
       }
       rows.push_back(r);

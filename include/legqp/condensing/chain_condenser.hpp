@@ -302,7 +302,7 @@ class ChainCondenser {
       auto& Gc = rows_u(d);
       for (int i = 0; i < nbx; ++i) {
         Gc.row(rb + i).head(cu) = Z.row(st.idxbx[i]).segment(nxf, cu);
-        if constexpr (!kDense) d.C.row(rb + i) = Z.row(st.idxbx[i]).template head<nxf>();
+        if constexpr (!kDense && nxf > 0) d.C.row(rb + i) = Z.row(st.idxbx[i]).template head<nxf>();
       }
     }
   }
