@@ -357,6 +357,13 @@ def isolated_section(results):
             L.append(f"| {parts[1]} | {parts[2]} | {parts[3]} | {parts[4]} | {b.get('build_us', float('nan')):.1f} | "
                      f"{b.get('solve_us', float('nan')):.1f} | {b['real_time']:.1f} | {b.get('kkt', float('nan')):.1e} |")
         L += [""]
+    peak = os.path.join(results, "peak.md")
+    if os.path.exists(peak):
+        # legqp_bench_peak's table as it wrote it: the FMA peak, the dense-block flops of an IPM iteration and the
+        # fraction of the peak the two IPMs reach (docs/benchmarks.md, "Flops and this machine's peak").
+        with open(peak) as f:
+            L += ["### Flops against this machine's peak (legqp_bench_peak)", ""] + f.read().rstrip().split("\n")
+        L += [""]
     return L
 
 
