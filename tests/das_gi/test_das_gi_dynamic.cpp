@@ -378,6 +378,58 @@ TEST(DasGiAlloc, DynamicSizeNoAllocation) {
   }
 }
 
+// Ruiz equilibration (scaling_rounds, for badly scaled data): random problems with a known optimum posed with
+// column, row and cost factors between 1e-3 and 1e3. Both solvers solve every one at the optimum; unscaled, one of
+// the eight (trial 7) ends at DualActiveSet's iteration limit and GoldfarbIdnani's solved_inaccurate, which is why
+// the scaling is on. With the matrices declared unchanged (reuse_matrices) the scaled factorisation is kept and
+// only the new gradient is scaled: no factorisation, no allocation, the perturbed problem's optimum.
+template <class S>
+void badly_scaled_suite(const char* name) {
+  SCOPED_TRACE(name);
+  std::mt19937 rng(11u);
+  constexpr int nv = 20, neq = 3, nin = 25;
+  int unscaled_failures = 0;
+  for (int t = 0; t < 8; ++t) {
+    SCOPED_TRACE(::testing::Message() << "trial " << t);
+    DynQp qp(nv, neq, nin);
+    Eigen::VectorXd xstar;
+    legqp::test::random_qp_with_optimum(qp, xstar, rng);
+    legqp::test::badly_scale(qp, xstar, rng, 3.0);
+    DynSol sol(nv, neq, nin);
+    S solver(nv, neq, nin);
+    const auto info = solver.solve(qp, sol);
+    ASSERT_EQ(info.status, Status::kSolved) << legqp::to_string(info.status) << " it " << info.iterations;
+    EXPECT_LE(legqp::test::optimum_error(sol.x, xstar), 1e-6);
+    EXPECT_LE(legqp::kkt_residual(qp, sol).max(), 1e-6);
+    EXPECT_NEAR(info.objective, legqp::objective(qp, sol.x), 1e-9 * (1.0 + std::abs(info.objective)));
+    // The same matrices, a gradient 1 % larger: the kept factorisation, warm.
+    DynQp moved = qp;
+    moved.g *= 1.01;
+    solver.settings().reuse_matrices = true;
+    legqp::SolveInfo warm;
+    {
+      legqp::test::AllocationWindow w;
+      warm = solver.solve(moved, sol, legqp::WarmStart::kPrimalDual);
+      EXPECT_EQ(w.count(), 0u);
+    }
+    EXPECT_EQ(warm.status, Status::kSolved);
+    EXPECT_EQ(warm.factorizations, 0);
+    EXPECT_LE(legqp::kkt_residual(moved, sol).max(), 1e-6);
+    auto off = solver.settings();
+    off.reuse_matrices = false;
+    off.scaling_rounds = 0;
+    S plain(nv, neq, nin, off);
+    DynSol psol(nv, neq, nin);
+    unscaled_failures += plain.solve(qp, psol).status != Status::kSolved;
+  }
+  EXPECT_GT(unscaled_failures, 0);
+}
+
+TEST(DasGiScaling, BadlyScaledProblemsAreSolvedInTheirUnits) {
+  badly_scaled_suite<Das>("dual-active-set");
+  badly_scaled_suite<Gi>("goldfarb-idnani");
+}
+
 }  // namespace
 
 // Caller mistakes (tests/support/wrong_sizes.hpp), and validate() of an empty problem is defined.

@@ -105,6 +105,15 @@ class DenseEquilibration {
     return false;
   }
 
+  /// The scaled copy of a problem whose H, A and C are those of the last successful `compute` (a caller that
+  /// declared its matrices unchanged): only g, b and the bounds are read, with the factors kept. False (factors
+  /// reset) as in `compute`.
+  [[nodiscard]] bool rescale_vectors(const Problem& qp) noexcept {
+    if (apply_vectors(qp)) return true;
+    reset();
+    return false;
+  }
+
   /// How badly `qp` is scaled: the largest ratio between the infinity norms of two nonzero columns of the KKT
   /// matrix [[H, A', C'], [A, 0, 0], [C, 0, 0]]'s primal part, or of two nonzero rows of [A; C] (1: every norm
   /// equal). One pass over the data, so that a solver can equilibrate only the problems that need it.
@@ -192,7 +201,6 @@ class DenseEquilibration {
   }
 
   bool apply(const Problem& qp) noexcept {
-    bool ok = true;
     const int n = qp.nv(), me = qp.neq(), mi = qp.nin();
     for (int j = 0; j < n; ++j) {
       for (int i = 0; i < n; ++i) scaled_.H(i, j) = c_ * d_[i] * qp.H(i, j) * d_[j];
@@ -200,6 +208,14 @@ class DenseEquilibration {
         for (int r = 0; r < me; ++r) scaled_.A(r, j) = ea_[r] * qp.A(r, j) * d_[j];
       if constexpr (NIN != 0)
         for (int r = 0; r < mi; ++r) scaled_.C(r, j) = ec_[r] * qp.C(r, j) * d_[j];
+    }
+    return apply_vectors(qp);
+  }
+
+  bool apply_vectors(const Problem& qp) noexcept {
+    bool ok = true;
+    const int n = qp.nv(), me = qp.neq(), mi = qp.nin();
+    for (int j = 0; j < n; ++j) {
       scaled_.g[j] = c_ * d_[j] * qp.g[j];
       scaled_.lb[j] = scale_side(qp.lb[j], 1.0 / d_[j], ok);
       scaled_.ub[j] = scale_side(qp.ub[j], 1.0 / d_[j], ok);

@@ -53,6 +53,11 @@ struct GoldfarbIdnaniSettings {
   /// legqp's status contract: kSolved only when all four KKT residuals of the problem are within this
   /// (eiquadprog has no such test; a point outside it is kSolvedInaccurate).
   double kkt_tol = 1e-6;
+  /// Ruiz equilibration rounds (0: the data as given), applied only when the KKT matrix's nonzero column or row
+  /// norms span more than `scaling_spread` (0: always); the solution and the contract stay the original's
+  /// (docs/status.md, "Scaling").
+  int scaling_rounds = 10;
+  double scaling_spread = 1e3;  ///< see scaling_rounds
 };
 
 /// \brief Goldfarb-Idnani dual active-set solver for `DenseQp<NV, NEQ, NIN>` (H positive definite).

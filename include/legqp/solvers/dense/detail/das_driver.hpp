@@ -4,7 +4,9 @@
 /// validation, reduction, factorisation when needed, choice of the starting working set, the proximal-point
 /// outer loop for a regularised Hessian, and the output. The method-specific steps are the Derived hooks
 /// `factor(SolveInfo&)`, `start(WarmStart, const Solution&, bool hot)`, `inner(const Stopwatch&)` (solves for the
-/// gradient in geff_, leaves the free-variable point in x_), `scatter(Solution&)` and `save_keep()`.
+/// gradient in geff_, leaves the free-variable point in x_), `scatter(Solution&)` and `save_keep()`. Badly scaled
+/// data are Ruiz-equilibrated first (the settings' `scaling_rounds`, `scaling_spread`): the method runs on the
+/// scaled copy, the solution and the contract are the original problem's.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -15,6 +17,7 @@
 #include "legqp/core/storage.hpp"
 #include "legqp/core/timer.hpp"
 #include "legqp/qp/dense_qp.hpp"
+#include "legqp/qp/equilibration.hpp"
 #include "legqp/solvers/dense/detail/das_reduced_qp.hpp"
 
 namespace legqp::detail {
@@ -27,7 +30,8 @@ class DasDriver {
   using Sol = DenseSolution<NV, NEQ, NIN>;
 
  protected:
-  DasDriver(int nv, int neq, int nin, int keep_cap) : red_(nv, neq, nin), kkt_ws_(nv, neq, nin) {
+  DasDriver(int nv, int neq, int nin, int keep_cap)
+      : red_(nv, neq, nin), kkt_ws_(nv, neq, nin), equil_(nv, neq, nin), ssol_(nv, neq, nin) {
     allocate(x_, nv);
     allocate(xc_, nv);
     allocate(dxp_, nv);
@@ -38,7 +42,7 @@ class DasDriver {
     das_allocate_idx(keep_side_, keep_cap);
   }
 
-  /// The shared solve; `set` needs reuse_matrices, eta_prox and kkt_tol.
+  /// The shared solve; `set` needs reuse_matrices, eta_prox, kkt_tol, scaling_rounds and scaling_spread.
   template <class Settings>
   SolveInfo run(const Qp& qp, Sol& sol, WarmStart ws, const Settings& set) noexcept {
     Derived& self = static_cast<Derived&>(*this);
@@ -53,7 +57,19 @@ class DasDriver {
     }
     info.status = Reduced::check(qp, reuse);
     if (info.status != Status::kSolved) return finish(info, sw);
-    const bool rebuilt = red_.build(qp, reuse);
+    // The method runs on `work` and its point `wsol`: the equilibrated copy when the data are badly scaled. With
+    // the matrices declared unchanged the factors (and so the factorisation) of the last solve are kept.
+    bool keep_factors = reuse;
+    if (reuse && scaled_) {
+      if (!equil_.rescale_vectors(qp)) scaled_ = keep_factors = false;
+    } else if (!reuse) {
+      scaled_ = set.scaling_rounds > 0 && (set.scaling_spread <= 0.0 || equil_.spread(qp) > set.scaling_spread) &&
+                equil_.compute(qp, set.scaling_rounds);
+    }
+    const Qp& work = scaled_ ? equil_.scaled() : qp;
+    Sol& wsol = scaled_ ? ssol_ : sol;
+    if (scaled_ && ws != WarmStart::kNone) equil_.to_scaled(sol, ssol_);
+    const bool rebuilt = red_.build(work, keep_factors);
     const int n = red_.nf();
     if (rebuilt || !factored_) {
       info.status = self.factor(info);
@@ -65,12 +81,12 @@ class DasDriver {
       }
     }
     const bool hot = ws == WarmStart::kPrimalDual && has_kept_ && factors_valid_;
-    if (!hot && ws == WarmStart::kPrimalDual && !has_kept_) keep_from_solution(sol);
-    self.start(ws, sol, hot);
+    if (!hot && ws == WarmStart::kPrimalDual && !has_kept_) keep_from_solution(wsol);
+    self.start(ws, wsol, hot);
     factors_valid_ = true;
     // Proximal centre: the given point when warm, else the origin.
     if (eps_ > 0.0 && ws != WarmStart::kNone) {
-      for (int r = 0; r < n; ++r) xc_[r] = sol.x[red_.free_var(r)];
+      for (int r = 0; r < n; ++r) xc_[r] = wsol.x[red_.free_var(r)];
     } else {
       xc_.head(n).setZero();
     }
@@ -97,19 +113,20 @@ class DasDriver {
       xc_.head(n) = x_.head(n);
     }
     info.iterations = iters_;
-    red_.expand_x(x_, sol.x);
-    sol.y.setZero();
-    sol.lam_lg.setZero();
-    sol.lam_ug.setZero();
-    sol.lam_lb.setZero();
-    sol.lam_ub.setZero();
-    self.scatter(sol);
-    red_.fixed_multipliers(qp, sol);
+    red_.expand_x(x_, wsol.x);
+    wsol.y.setZero();
+    wsol.lam_lg.setZero();
+    wsol.lam_ug.setZero();
+    wsol.lam_lb.setZero();
+    wsol.lam_ub.setZero();
+    self.scatter(wsol);
+    red_.fixed_multipliers(work, wsol);
+    if (scaled_) equil_.to_original(ssol_, sol);
     self.save_keep();
     has_kept_ = (st == Status::kSolved || st == Status::kMaxIterations || st == Status::kTimeLimit);
     if (st == Status::kSolved && !sol.all_finite()) st = Status::kNumericalFailure;
     info.status = st;
-    info.objective = red_.objective(x_);
+    info.objective = scaled_ ? objective(qp, sol.x) : red_.objective(x_);  // the reduced one is in scaled units
     apply_contract(info, kkt_residual(qp, sol, kkt_ws_), KktTolerance::uniform(set.kkt_tol));
     return finish(info, sw);
   }
@@ -142,6 +159,9 @@ class DasDriver {
   int nkeep_ = 0, iters_ = 0;
   double eps_ = 0.0;  // proximal / regularisation shift in use
   bool factored_ = false, factors_valid_ = false, has_kept_ = false;
+  DenseEquilibration<NV, NEQ, NIN> equil_;
+  Sol ssol_;             // the point in the scaled space
+  bool scaled_ = false;  // this solve (and a reuse of its factorisation) runs on equil_.scaled()
 };
 
 }  // namespace legqp::detail
