@@ -450,19 +450,15 @@ TEST(AlmOasAllocations, DynamicSizeSolvesDoNotAllocate) {
 // some of them (it took 36 to 10000 outer iterations where the scaled solve takes 8 to 57). No allocation on this
 // path either.
 TEST(ProxAlmScaling, BadlyScaledProblemsAreSolvedInTheirUnits) {
-  std::mt19937 rng(11u);
-  constexpr int nv = 20, neq = 3, nin = 25;
-  int unscaled_failures = 0;
+  constexpr int nv = legqp::test::kBadlyScaledNv, neq = legqp::test::kBadlyScaledNeq,
+                nin = legqp::test::kBadlyScaledNin;
+  int unscaled_failures = 0, t = 0;
   Alm alm(nv, neq, nin);
   legqp::ProxAlmSettings off;
   off.scaling_rounds = 0;
   Alm plain(nv, neq, nin, off);
-  for (int t = 0; t < 8; ++t) {
-    SCOPED_TRACE(::testing::Message() << "trial " << t);
-    Dyn qp(nv, neq, nin);
-    Eigen::VectorXd xstar;
-    legqp::test::random_qp_with_optimum(qp, xstar, rng);
-    legqp::test::badly_scale(qp, xstar, rng, 3.0);
+  for (const auto& [qp, xstar] : legqp::test::badly_scaled_problems()) {
+    SCOPED_TRACE(::testing::Message() << "trial " << t++);
     DynSol sol(nv, neq, nin);
     legqp::SolveInfo info;
     {

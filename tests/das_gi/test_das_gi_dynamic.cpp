@@ -386,15 +386,11 @@ TEST(DasGiAlloc, DynamicSizeNoAllocation) {
 template <class S>
 void badly_scaled_suite(const char* name) {
   SCOPED_TRACE(name);
-  std::mt19937 rng(11u);
-  constexpr int nv = 20, neq = 3, nin = 25;
-  int unscaled_failures = 0;
-  for (int t = 0; t < 8; ++t) {
-    SCOPED_TRACE(::testing::Message() << "trial " << t);
-    DynQp qp(nv, neq, nin);
-    Eigen::VectorXd xstar;
-    legqp::test::random_qp_with_optimum(qp, xstar, rng);
-    legqp::test::badly_scale(qp, xstar, rng, 3.0);
+  constexpr int nv = legqp::test::kBadlyScaledNv, neq = legqp::test::kBadlyScaledNeq,
+                nin = legqp::test::kBadlyScaledNin;
+  int unscaled_failures = 0, t = 0;
+  for (const auto& [qp, xstar] : legqp::test::badly_scaled_problems()) {
+    SCOPED_TRACE(::testing::Message() << "trial " << t++);
     DynSol sol(nv, neq, nin);
     S solver(nv, neq, nin);
     const auto info = solver.solve(qp, sol);

@@ -291,12 +291,9 @@ TEST(DenseIpmAllocation, NoHeapFixedAndDynamic) {
     EXPECT_EQ(window.count(), 0u);
   }
   // The equilibrated path (badly scaled data): the scaled copy and its point were sized in the constructor.
-  DynQp bad(20, 3, 25);
-  Eigen::VectorXd xstar;
-  legqp::test::random_qp_with_optimum(bad, xstar, rng);
-  legqp::test::badly_scale(bad, xstar, rng, 3.0);
-  DenseIpm<DynQp> eq(20, 3, 25, IpmSettings::for_mode(IpmMode::kBalance));
-  DynSol esol(20, 3, 25);
+  const DynQp bad = legqp::test::badly_scaled_problems().front().qp;
+  DenseIpm<DynQp> eq(bad.nv(), bad.neq(), bad.nin(), IpmSettings::for_mode(IpmMode::kBalance));
+  DynSol esol(bad.nv(), bad.neq(), bad.nin());
   {
     legqp::test::AllocationWindow window;
     eq.solve(bad, esol);
@@ -393,15 +390,11 @@ TEST(DenseIpmRandom, UnreachableToleranceIsNotANumericalFailure) {
 // for it (balance, robust) solves each one to the contract in the caller's units, and the answer is the optimum;
 // without the equilibration balance fails on some of them, which is why it is on.
 TEST(DenseIpmScaling, BadlyScaledProblemsAreSolvedInTheirUnits) {
-  std::mt19937 rng(11u);
-  constexpr int nv = 20, neq = 3, nin = 25;
-  int unscaled_failures = 0;
-  for (int t = 0; t < 8; ++t) {
-    SCOPED_TRACE(::testing::Message() << "trial " << t);
-    DynQp qp(nv, neq, nin);
-    Eigen::VectorXd xstar;
-    legqp::test::random_qp_with_optimum(qp, xstar, rng);
-    legqp::test::badly_scale(qp, xstar, rng, 3.0);
+  constexpr int nv = legqp::test::kBadlyScaledNv, neq = legqp::test::kBadlyScaledNeq,
+                nin = legqp::test::kBadlyScaledNin;
+  int unscaled_failures = 0, t = 0;
+  for (const auto& [qp, xstar] : legqp::test::badly_scaled_problems()) {
+    SCOPED_TRACE(::testing::Message() << "trial " << t++);
     for (IpmMode m : {IpmMode::kBalance, IpmMode::kRobust}) {
       DenseIpm<DynQp> ipm(nv, neq, nin, IpmSettings::for_mode(m));
       DynSol sol(nv, neq, nin);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -154,6 +155,26 @@ void badly_scale(Qp& qp, X& xstar, std::mt19937& rng, double span) {
     if (finite_upper(qp.ub[j])) qp.ub[j] /= d[j];
     xstar[j] /= d[j];
   }
+}
+
+/// The badly scaled problems every equilibrating solver is tested on (the same ones for each): eight problems
+/// of shape (20, 3, 25) from `random_qp_with_optimum`, posed by `badly_scale` with span 3, one generator (seed 11)
+/// in order. Each comes with its optimum.
+struct BadlyScaled {
+  DynQp qp;
+  Eigen::VectorXd xstar;
+};
+inline constexpr int kBadlyScaledNv = 20, kBadlyScaledNeq = 3, kBadlyScaledNin = 25;
+inline std::vector<BadlyScaled> badly_scaled_problems() {
+  std::mt19937 rng(11u);
+  std::vector<BadlyScaled> v;
+  for (int t = 0; t < 8; ++t) {
+    BadlyScaled b{DynQp(kBadlyScaledNv, kBadlyScaledNeq, kBadlyScaledNin), Eigen::VectorXd()};
+    random_qp_with_optimum(b.qp, b.xstar, rng);
+    badly_scale(b.qp, b.xstar, rng, 3.0);
+    v.push_back(std::move(b));
+  }
+  return v;
 }
 
 /// Degenerate variant: rows tight at the feasible point x0, repeated rows, equal-sided rows, fixed variables, a
