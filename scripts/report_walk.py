@@ -225,9 +225,9 @@ def replay_table(folder):
                        "no different (within 10 %)")
             L.append(f"- `{r['mpc']}` N = {r['horizon']}, Np = {r['np']}: warm {ratio:.2f} of cold, {verdict}; "
                      f"iterations {r['iterations_mean']:.2f} / {c['iterations_mean']:.2f}"
-                     + (" (cold already needs about one working-set change per QP, so there is little for a warm "
-                        "start to save, and B changes every cycle, so the factorisation cannot be kept)"
-                        if c["iterations_mean"] < 2.5 else ""))
+                     + (" (cold needs at most about one working-set change per QP on average, so there is little "
+                        "for a warm start to save, and B changes every cycle, so the factorisation cannot be kept)"
+                        if c["iterations_mean"] < 2.5 and verdict != "faster" else ""))
     return L
 
 
