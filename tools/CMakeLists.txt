@@ -6,23 +6,20 @@ add_library(legqp_tools_io INTERFACE)
 target_include_directories(legqp_tools_io INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(legqp_tools_io INTERFACE legqp::legqp nlohmann_json::nlohmann_json)
 
-# The solver registry (the tools' runtime table, tools/solver_registry.hpp) and legqp-solve on it; built once the
-# first OCP solver, the Riccati IPM, exists. Several TUs so the solver instantiations compile in parallel, once for
-# the CLI and the benchmark: sparse OCP solvers, dense solvers (files and full condensing), and the partially
+# The solver registry (the tools' runtime table, tools/solver_registry.hpp) and legqp-solve on it. Several TUs so
+# the solver instantiations compile in parallel, once for the CLI and the benchmark: sparse OCP solvers, dense solvers (files and full condensing), and the partially
 # condensed levels per solver and horizon. LEGQP_EVERY_NP (top level) chooses every level or a subset
 # (tools/compiled_np.hpp); PUBLIC, so the CLI, the benchmark and the tests see the same list.
-if(EXISTS ${PROJECT_SOURCE_DIR}/include/legqp/solvers/ocp/riccati_ipm.hpp)
-  add_library(legqp_solver_registry STATIC registry_ocp.cpp registry_dense.cpp
-              registry_partial_ipm_n10.cpp registry_partial_ipm_n20.cpp
-              registry_partial_admm_n10.cpp registry_partial_admm_n20.cpp)
-  target_link_libraries(legqp_solver_registry PUBLIC legqp_tools_io)
-  target_compile_definitions(legqp_solver_registry PUBLIC LEGQP_EVERY_NP=$<BOOL:${LEGQP_EVERY_NP}>)
-  legqp_target_warnings(legqp_solver_registry)
+add_library(legqp_solver_registry STATIC registry_ocp.cpp registry_dense.cpp
+            registry_partial_ipm_n10.cpp registry_partial_ipm_n20.cpp
+            registry_partial_admm_n10.cpp registry_partial_admm_n20.cpp)
+target_link_libraries(legqp_solver_registry PUBLIC legqp_tools_io)
+target_compile_definitions(legqp_solver_registry PUBLIC LEGQP_EVERY_NP=$<BOOL:${LEGQP_EVERY_NP}>)
+legqp_target_warnings(legqp_solver_registry)
 
-  add_executable(legqp-solve legqp_solve.cpp)
-  target_link_libraries(legqp-solve PRIVATE legqp_solver_registry)
-  legqp_target_warnings(legqp-solve)
-endif()
+add_executable(legqp-solve legqp_solve.cpp)
+target_link_libraries(legqp-solve PRIVATE legqp_solver_registry)
+legqp_target_warnings(legqp-solve)
 
 # legqp-walk: the closed loop (locomotion controller + MuJoCo plant). Each MPC configuration (walk_mpc_*.cpp) and
 # each WBC configuration (walk_wbc.cpp) is compiled once and paired at run time, so the build adds over the MPC
