@@ -62,7 +62,9 @@ struct OcpStage {
 /// \brief An OCP QP over a compile-time layout. Plain data: fill it, then hand it to a solver.
 ///
 /// \par Allocation
-/// none (every block is fixed-size). Large horizons make this object large: keep it as a member or on the heap.
+/// at construction only: blocks within Eigen's fixed-size limit live in the object, larger ones (a condensed
+/// stage, e.g. N = 20 at Np = 1: 240 inputs) are heap blocks sized once (`BigMat`). Nothing after that. Large
+/// horizons make the object large: keep it as a member or on the heap.
 template <class Layout>
 struct OcpQp {
   using layout = Layout;
