@@ -105,6 +105,12 @@ class DenseEquilibration {
     return false;
   }
 
+  /// The solvers' rule: equilibrate `qp` (`rounds` Ruiz steps) only when `rounds` > 0 and its spread exceeds
+  /// `spread_limit` (<= 0: always). True when the solve is to run on `scaled()`.
+  [[nodiscard]] bool equilibrate_if_needed(const Problem& qp, int rounds, double spread_limit) noexcept {
+    return rounds > 0 && (spread_limit <= 0.0 || spread(qp) > spread_limit) && compute(qp, rounds);
+  }
+
   /// The scaled copy of a problem whose H, A and C are those of the last successful `compute` (a caller that
   /// declared its matrices unchanged): only g, b and the bounds are read, with the factors kept. False (factors
   /// reset) as in `compute`.

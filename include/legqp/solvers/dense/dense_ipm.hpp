@@ -9,8 +9,8 @@
 /// and dropped, infinite sides are no constraints; the multipliers of eliminated bounds are recovered
 /// from stationarity. A Hessian that is singular but positive semidefinite is handled by a primal
 /// regularisation of the Newton matrix only (the residuals stay exact); an indefinite one gives kNotConvex.
-/// The problem is Ruiz-equilibrated first (`IpmSettings::scaling_rounds`); the iteration runs on the scaled copy
-/// and tests convergence on the residuals mapped back to the caller's units.
+/// Badly scaled data are Ruiz-equilibrated first (`IpmSettings::scaling_rounds`, `scaling_spread`); the iteration
+/// then runs on the scaled copy and tests convergence on the residuals mapped back to the caller's units.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -88,9 +88,7 @@ class DenseIpm {
     info.status = validate(qp);
     if (info.status != Status::kSolved) return finish_invalid(sol, info, clock);
     // The iteration runs on `work` (the equilibrated copy, or qp itself) and its point `wsol`.
-    scaled_ = settings_.scaling_rounds > 0 &&
-              (settings_.scaling_spread <= 0.0 || equil_.spread(qp) > settings_.scaling_spread) &&
-              equil_.compute(qp, settings_.scaling_rounds);
+    scaled_ = equil_.equilibrate_if_needed(qp, settings_.scaling_rounds, settings_.scaling_spread);
     const Problem& work = scaled_ ? equil_.scaled() : qp;
     Solution& wsol = scaled_ ? ssol_ : sol;
     if (scaled_ && ws != WarmStart::kNone) equil_.to_scaled(sol, ssol_);

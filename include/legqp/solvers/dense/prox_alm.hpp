@@ -188,8 +188,7 @@ class ProxAlm {
     }
     const Settings& s = settings_;
     // The iteration runs on `work`: the Ruiz-equilibrated copy when the data are badly scaled, else qp itself.
-    scaled_ = may_scale && s.scaling_rounds > 0 && (s.scaling_spread <= 0.0 || equil_.spread(qp) > s.scaling_spread) &&
-              equil_.compute(qp, s.scaling_rounds);
+    scaled_ = may_scale && equil_.equilibrate_if_needed(qp, s.scaling_rounds, s.scaling_spread);
     const Problem& work = scaled_ ? equil_.scaled() : qp;
     if (scaled_ && ws != WarmStart::kNone) equil_.to_scaled(sol, ssol_);
     const double eps_in_min = std::min(s.eps_abs, s.eps_in_min);

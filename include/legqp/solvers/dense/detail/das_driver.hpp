@@ -63,8 +63,7 @@ class DasDriver {
     if (reuse && scaled_) {
       if (!equil_.rescale_vectors(qp)) scaled_ = keep_factors = false;
     } else if (!reuse) {
-      scaled_ = set.scaling_rounds > 0 && (set.scaling_spread <= 0.0 || equil_.spread(qp) > set.scaling_spread) &&
-                equil_.compute(qp, set.scaling_rounds);
+      scaled_ = equil_.equilibrate_if_needed(qp, set.scaling_rounds, set.scaling_spread);
     }
     const Qp& work = scaled_ ? equil_.scaled() : qp;
     Sol& wsol = scaled_ ? ssol_ : sol;
