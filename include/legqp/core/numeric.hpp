@@ -23,11 +23,24 @@ constexpr bool finite_lower(double l) noexcept { return l > -kInfBound; }
 constexpr bool finite_upper(double u) noexcept { return u < kInfBound; }
 
 /// True when every coefficient is finite (no NaN, no Inf). Empty objects are finite.
+/// Contiguous storage is read in one branch-free pass (|x| <= DBL_MAX fails exactly for NaN and Inf; OR-ing the
+/// failures is work the compiler vectorises): every solve validates all its data, and a branch per coefficient
+/// made that 7 % of a warm MPC solve. Other expressions take the plain loop.
 template <class Derived>
 bool all_finite(const Eigen::DenseBase<Derived>& m) noexcept {
+  constexpr double kMax = std::numeric_limits<double>::max();
+  if constexpr ((Derived::Flags & Eigen::DirectAccessBit) != 0) {
+    const Derived& d = m.derived();
+    if (d.innerStride() == 1 && (d.outerStride() == d.innerSize() || d.outerSize() <= 1)) {
+      const double* p = d.data();
+      bool bad = false;
+      for (Eigen::Index i = 0; i < d.size(); ++i) bad |= !(std::abs(p[i]) <= kMax);
+      return !bad;
+    }
+  }
   for (Eigen::Index j = 0; j < m.cols(); ++j)
     for (Eigen::Index i = 0; i < m.rows(); ++i)
-      if (!std::isfinite(m(i, j))) return false;
+      if (!(std::abs(m.coeff(i, j)) <= kMax)) return false;
   return true;
 }
 
