@@ -129,7 +129,10 @@ class PartialPrepared final : public CondensedRun<N> {
     Stopwatch clock;
     cond_->condense_vectors(*this->target_, *cqp_);
     const double t1 = clock.elapsed();
-    const SolveInfo info = solver_->solve(*cqp_, *csol_, this->warm_start());
+    // Warm: the condensed matrices are those of the preparation; the condensed bounds hold b, so they changed.
+    const SolveInfo info =
+        this->warm_ ? solve_declaring(*solver_, *cqp_, *csol_, this->warm_start(), ProblemChange{false, false, true})
+                    : solver_->solve(*cqp_, *csol_, this->warm_start());
     const double t2 = clock.elapsed();
     cond_->expand(*this->target_, *csol_, *this->sol_);
     this->times_.add(t1, t2 - t1, clock.elapsed() - t2);

@@ -150,8 +150,11 @@ class OcpPrepared final : public PreparedSolve {
   void reset() noexcept override {
     if (warm_) *sol_ = *start_;
   }
+  // A warm run's problem differs from the one solved before only in b, which it declares (as a controller would);
+  // a cold run declares nothing, so that it pays for every check.
   SolveInfo solve() noexcept override {
-    return solver_->solve(*target_, *sol_, warm_ ? WarmStart::kPrimalDual : WarmStart::kNone);
+    if (!warm_) return solver_->solve(*target_, *sol_, WarmStart::kNone);
+    return solve_declaring(*solver_, *target_, *sol_, WarmStart::kPrimalDual, ProblemChange::vectors_only());
   }
   void evaluate(const SolveInfo& info, RunResult& out) const override {
     out.status = info.status;

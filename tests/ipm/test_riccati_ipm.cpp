@@ -406,6 +406,109 @@ TEST(RiccatiIpmWarmStart, SameHessianSkipsTheProbeAndAChangedOneIsProbed) {
   EXPECT_EQ(solver->solve(*qp, *sol, WarmStart::kPrimalDual).status, Status::kNotConvex);
 }
 
+// ProblemChange: a declared change gives bitwise the undeclared solve's result (vectors only on the reference
+// problem; new bounds with the Hessian kept on a random one), stage 0's rows fixed by x_0 are checked again, and a
+// fresh object or one after invalid data checks everything whatever is declared. A declared solve allocates nothing.
+template <class L>
+void expect_same_solution(const OcpSolution<L>& a, const OcpSolution<L>& b) {
+  legqp::for_each_stage(
+      [&](int k, const auto& x, const auto& y) {
+        SCOPED_TRACE(k);
+        EXPECT_EQ(x.u, y.u);
+        EXPECT_EQ(x.x, y.x);
+        EXPECT_EQ(x.pi, y.pi);
+        EXPECT_EQ(x.lam_lbu, y.lam_lbu);
+        EXPECT_EQ(x.lam_ubu, y.lam_ubu);
+        EXPECT_EQ(x.lam_lg, y.lam_lg);
+        EXPECT_EQ(x.lam_ug, y.lam_ug);
+      },
+      a.stages, b.stages);
+}
+
+TEST(RiccatiIpmWarmStart, DeclaredChangeGivesTheUndeclaredResult) {
+  using L = legqp::io::MpcFileLayout<10>;
+  auto qp = load_file<10>("data/ocp/qp_N10.json");
+  auto plain = std::make_unique<RiccatiIpm<OcpQp<L>>>(IpmSettings::for_mode(IpmMode::kSpeedAbs));
+  auto declared = std::make_unique<RiccatiIpm<OcpQp<L>>>(IpmSettings::for_mode(IpmMode::kSpeedAbs));
+  auto a = std::make_unique<OcpSolution<L>>();
+  auto b = std::make_unique<OcpSolution<L>>();
+  ASSERT_EQ(plain->solve(*qp, *a).status, Status::kSolved);
+  ASSERT_EQ(declared->solve(*qp, *b, WarmStart::kNone, legqp::ProblemChange::vectors_only()).status, Status::kSolved);
+  expect_same_solution(*a, *b);
+  for (int t = 0; t < 3; ++t) {
+    auto& b0 = qp->template stage<0>().b;
+    for (int i = 0; i < b0.size(); ++i) b0[i] *= (i % 2 ? 0.99 : 1.01);
+    qp->template stage<4>().r[2] += 0.5;
+    const auto pi = plain->solve(*qp, *a, WarmStart::kPrimalDual);
+    legqp::test::AllocationWindow w;
+    const auto di = declared->solve(*qp, *b, WarmStart::kPrimalDual, legqp::ProblemChange::vectors_only());
+    EXPECT_EQ(w.count(), 0u);
+    ASSERT_EQ(pi.status, Status::kSolved);
+    EXPECT_EQ(di.status, pi.status);
+    EXPECT_EQ(di.iterations, pi.iterations);
+    expect_same_solution(*a, *b);
+  }
+  // A NaN in a matrix declared unchanged is the caller's broken promise: the final KKT check still refuses it.
+  auto broken = std::make_unique<OcpQp<L>>(*qp);
+  broken->template stage<2>().B(5, 3) = std::nan("");
+  EXPECT_NE(declared->solve(*broken, *b, WarmStart::kPrimalDual, legqp::ProblemChange::vectors_only()).status,
+            Status::kSolved);
+  EXPECT_EQ(plain->solve(*broken, *a, WarmStart::kPrimalDual).status, Status::kInvalidInput);
+}
+
+TEST(RiccatiIpmWarmStart, DeclaredChangeRechecksWhatItMust) {
+  std::mt19937 rng(17u);
+  auto qp = std::make_unique<OcpQp<SmallLayout>>();
+  make_random(*qp, rng, /*fix_inputs=*/true);
+  // A row of stage 0 that only x_0 determines: dropped by the analysis, its feasibility depends on x_0 alone.
+  auto& st0 = qp->template stage<0>();
+  st0.C.row(1).setZero();
+  st0.D.row(1).setZero();
+  st0.C(1, 0) = 1.0;
+  st0.lg[1] = qp->x0[0] - 0.1;
+  st0.ug[1] = qp->x0[0] + 0.1;
+  auto plain = std::make_unique<RiccatiIpm<OcpQp<SmallLayout>>>(IpmSettings::for_mode(IpmMode::kBalance));
+  auto declared = std::make_unique<RiccatiIpm<OcpQp<SmallLayout>>>(IpmSettings::for_mode(IpmMode::kBalance));
+  auto a = std::make_unique<OcpSolution<SmallLayout>>();
+  auto b = std::make_unique<OcpSolution<SmallLayout>>();
+  ASSERT_EQ(plain->solve(*qp, *a).status, Status::kSolved);
+  ASSERT_EQ(declared->solve(*qp, *b).status, Status::kSolved);
+  // New bounds, the Hessian kept.
+  legqp::for_each_stage(
+      [&](int, auto& st) {
+        for (int i = 0; i < st.ubx.size(); ++i) st.ubx[i] += 0.02;
+      },
+      qp->stages);
+  const auto pi = plain->solve(*qp, *a, WarmStart::kPrimalDual);
+  const auto di = declared->solve(*qp, *b, WarmStart::kPrimalDual, legqp::ProblemChange::same_hessian());
+  ASSERT_EQ(pi.status, Status::kSolved);
+  EXPECT_EQ(di.status, pi.status);
+  EXPECT_EQ(di.iterations, pi.iterations);
+  expect_same_solution(*a, *b);
+  // x_0 moved out of the row's bounds, everything else declared unchanged: primal infeasible, as undeclared.
+  auto moved = std::make_unique<OcpQp<SmallLayout>>(*qp);
+  moved->x0[0] += 0.5;
+  EXPECT_EQ(plain->solve(*moved, *a, WarmStart::kPrimalDual).status, Status::kPrimalInfeasible);
+  EXPECT_EQ(declared->solve(*moved, *b, WarmStart::kPrimalDual, legqp::ProblemChange::vectors_only()).status,
+            Status::kPrimalInfeasible);
+  // A fresh object checks everything: crossed bounds declared unchanged are still invalid input.
+  auto crossed = std::make_unique<OcpQp<SmallLayout>>(*qp);
+  crossed->template stage<3>().lbx[0] = crossed->template stage<3>().ubx[0] + 1.0;
+  auto fresh = std::make_unique<RiccatiIpm<OcpQp<SmallLayout>>>();
+  EXPECT_EQ(fresh->solve(*crossed, *b, WarmStart::kNone, legqp::ProblemChange::vectors_only()).status,
+            Status::kInvalidInput);
+  // And so does the solve after one that found invalid data (the problem then is not what was checked before).
+  EXPECT_EQ(fresh->solve(*crossed, *b, WarmStart::kNone, legqp::ProblemChange::vectors_only()).status,
+            Status::kInvalidInput);
+  ASSERT_EQ(declared->solve(*qp, *b).status, Status::kSolved);
+  auto nan_q = std::make_unique<OcpQp<SmallLayout>>(*qp);
+  nan_q->template stage<1>().q[0] = std::nan("");  // a vector: checked whatever is declared
+  EXPECT_EQ(declared->solve(*nan_q, *b, WarmStart::kPrimalDual, legqp::ProblemChange::vectors_only()).status,
+            Status::kInvalidInput);
+  EXPECT_EQ(declared->solve(*crossed, *b, WarmStart::kPrimalDual, legqp::ProblemChange::vectors_only()).status,
+            Status::kInvalidInput);
+}
+
 // speed_abs stops on mu as HPIPM's SPEED_ABS does, and on stationarity too: warm-started from a far point (the
 // solution of a problem whose dynamics offset is 30 % off), a `solved` exit is stationary to tol_stat.
 TEST(RiccatiIpmWarmStart, SpeedAbsSolvedFromAFarStartIsStationary) {

@@ -32,4 +32,15 @@ concept QpSolver = requires(S s, const typename S::Problem& qp, typename S::Solu
   { std::as_const(s).kkt_tolerance() } noexcept;  ///< the status contract's tolerances (a KktTolerance)
 };
 
+/// Solves with `change` declared to solvers that take a `ProblemChange` (RiccatiIpm), plainly otherwise: a problem
+/// template calls every policy the same way.
+template <class S, class Qp, class Sol>
+SolveInfo solve_declaring(S& solver, const Qp& qp, Sol& sol, WarmStart ws, ProblemChange change) noexcept {
+  if constexpr (requires { solver.solve(qp, sol, ws, change); }) {
+    return solver.solve(qp, sol, ws, change);
+  } else {
+    return solver.solve(qp, sol, ws);
+  }
+}
+
 }  // namespace legqp

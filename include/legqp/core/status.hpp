@@ -73,4 +73,26 @@ enum class WarmStart : std::uint8_t {
   kPrimalDual,     ///< keep primal variables and multipliers (and the active set where the method has one)
 };
 
+/// \brief What the caller changed in the problem since the previous `solve()` of the same solver object, so that
+/// a warm-started controller pays only for what changed (qpOASES' hotstart, OSQP's update_q against update_P).
+///
+/// The vectors (gradients, dynamics offsets, x0) may always change. A solver that takes a `ProblemChange` skips
+/// the validation and the analysis of the parts declared unchanged; the default promises nothing. A promise that
+/// is not kept is the caller's error: the result can then be wrong, but the final KKT check of the problem as
+/// passed still runs, so a NaN is never reported as solved. The first solve of an object, and the one after a
+/// solve that found invalid data, check everything whatever is declared.
+struct ProblemChange {
+  bool hessian = true;   ///< the cost's matrices (OCP: Q, R, S; dense: H)
+  bool matrices = true;  ///< the constraint matrices (OCP: A, B, C, D; dense: A, C)
+  bool bounds = true;    ///< bound values and box indices (OCP: lbu..ug, idxbu, idxbx; dense: lb..ub, lbC, ubC)
+
+  /// Nothing promised: every part may have changed.
+  static constexpr ProblemChange everything() noexcept { return {}; }
+  /// Only the vectors changed: the same matrices and bounds (an MPC re-solved from a new state and reference).
+  static constexpr ProblemChange vectors_only() noexcept { return {false, false, false}; }
+  /// The cost's matrices kept, the rest may change (a closed-loop MPC: new dynamics and contact bounds).
+  static constexpr ProblemChange same_hessian() noexcept { return {false, true, true}; }
+  [[nodiscard]] constexpr bool any_matrix_or_bound() const noexcept { return hessian || matrices || bounds; }
+};
+
 }  // namespace legqp

@@ -176,10 +176,12 @@ class ConvexMpc {
     condense_us_ = 1e6 * sw.elapsed();
     sw.restart();
     SolveInfo info;
+    // Without the matrix part rebuilt, the weights and the dynamics (condensed: every matrix) are the last cycle's.
+    const ProblemChange change{matrices, matrices, true};
     if constexpr (is_sparse) {
-      info = solver_->solve(*qp_, *sol_, ws);
+      info = solve_declaring(*solver_, *qp_, *sol_, ws, change);
     } else {
-      info = solver_->solve(*cqp_, *csol_, ws);
+      info = solve_declaring(*solver_, *cqp_, *csol_, ws, change);
     }
     solve_us_ = 1e6 * sw.elapsed();
     sw.restart();

@@ -145,17 +145,20 @@ double objective(const OcpQp<Layout>& qp, const OcpSolution<Layout>& sol) noexce
 /// \brief Checks the data of an OCP QP: finite matrices and gradients, ordered bounds without NaN, indices in range.
 ///
 /// Returns `kInvalidInput` on any violation, `kSolved` otherwise (meaning "valid"). Convexity is the
-/// solver's to check (it has the factorisation at hand).
+/// solver's to check (it has the factorisation at hand). With a `ProblemChange`, only the vectors and the parts
+/// declared changed are checked (the rest passed the check of an earlier solve).
 template <class Layout>
-Status validate(const OcpQp<Layout>& qp) noexcept {
+Status validate(const OcpQp<Layout>& qp, ProblemChange change = ProblemChange::everything()) noexcept {
   bool ok = legqp::all_finite(qp.x0);
   for_each_stage(
       [&](int, const auto& st) {
         using St = std::remove_cv_t<std::remove_reference_t<decltype(st)>>;
-        ok = ok && legqp::all_finite(st.A) && legqp::all_finite(st.B) && legqp::all_finite(st.b) &&
-             legqp::all_finite(st.Q) && legqp::all_finite(st.S) && legqp::all_finite(st.R) &&
-             legqp::all_finite(st.q) && legqp::all_finite(st.r) && legqp::all_finite(st.C) &&
-             legqp::all_finite(st.D);
+        ok = ok && legqp::all_finite(st.b) && legqp::all_finite(st.q) && legqp::all_finite(st.r);
+        if (change.hessian) ok = ok && legqp::all_finite(st.Q) && legqp::all_finite(st.S) && legqp::all_finite(st.R);
+        if (change.matrices)
+          ok = ok && legqp::all_finite(st.A) && legqp::all_finite(st.B) && legqp::all_finite(st.C) &&
+               legqp::all_finite(st.D);
+        if (!change.bounds) return;
         ok = ok && bounds_ordered(st.lbu, st.ubu) && bounds_ordered(st.lbx, st.ubx) && bounds_ordered(st.lg, st.ug);
         // A bound of +inf below or -inf above is contradictory data, not an absent side.
         for (int i = 0; i < St::nbu; ++i) {

@@ -49,8 +49,11 @@ struct ColPattern {
     int n = 0;
     for (int c = 0; c < C; ++c) {
       start[c] = n;
-      for (int r = 0; r < R; ++r)
-        if (m(r, c) != 0.0) rows[n++] = r;
+      // Branch-free: the row is written always and kept when nonzero (a branch per entry mispredicts).
+      for (int r = 0; r < R; ++r) {
+        rows[n] = r;
+        n += m(r, c) != 0.0 ? 1 : 0;
+      }
     }
     start[C] = n;
     sparse = R > 0 && C > 0 && 3 * n <= R * C;
@@ -241,16 +244,23 @@ class RiccatiIpm {
   IpmSettings& settings() noexcept { return settings_; }
   const IpmSettings& settings() const noexcept { return settings_; }
 
-  /// Solves `qp`; the result (and, for a warm start, the starting point) is in `sol`.
-  SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
+  /// Solves `qp`; the result (and, for a warm start, the starting point) is in `sol`. `change` says what differs
+  /// from the previous solve's problem: unchanged matrices and bounds skip their validation and the structure
+  /// analysis, an unchanged Hessian skips its comparison with the one last probed for convexity.
+  SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone,
+                  ProblemChange change = ProblemChange::everything()) noexcept {
     Stopwatch clock;
     SolveInfo info;
-    info.status = validate(qp);
+    // What an earlier solve checked and analysed stands only when that solve got past both.
+    if (!data_known_) change = ProblemChange::everything();
+    data_known_ = false;
+    info.status = validate(qp, change);
     if (info.status != Status::kSolved) return finish_invalid(qp, sol, info, clock);
-    if (!analyse(qp)) {
+    if (change.matrices || change.bounds ? !analyse(qp) : !dropped_rows_feasible(qp)) {
       info.status = Status::kPrimalInfeasible;
       return finish_invalid(qp, sol, info, clock);
     }
+    data_known_ = true;
     // Convexity probe: factorise the equality-constrained problem (no barrier). It also gives the
     // minimiser of that problem, a cold start that satisfies the dynamics. A warm start whose Hessian blocks
     // and fixed inputs are those of the last probed problem skips it once those blocks are known to be
@@ -258,8 +268,9 @@ class RiccatiIpm {
     // where each cycle changes the dynamics, the gradient and the bounds but not Q, R and S.
     reg_ = settings_.reg_prim;
     set_point_zero(qp);
+    const bool hessian_as_seen = hessian_seen_ && (change.hessian ? same_hessian(qp) : same_fixed());
     bool probe_needed = true;
-    if (ws != WarmStart::kNone && hessian_seen_ && same_hessian(qp)) {
+    if (ws != WarmStart::kNone && hessian_as_seen) {
       if (hessian_psd_ < 0) hessian_psd_ = stage_blocks_psd(qp) ? 1 : 0;
       probe_needed = hessian_psd_ != 1;
     }
@@ -273,7 +284,7 @@ class RiccatiIpm {
         info.status = Status::kNotConvex;
         return finish_invalid(qp, sol, info, clock);
       }
-      if (!hessian_seen_ || !same_hessian(qp)) {
+      if (!hessian_as_seen) {
         remember_hessian(qp);
         hessian_psd_ = -1;
       }
@@ -415,14 +426,41 @@ class RiccatiIpm {
           for (int j = 0; j < nu; ++j)
             if (w.fixed[j] == 0.0) w.free_idx[w.nfree++] = j;
           for (int g = 0; g < ng; ++g) {
-            w.d_count[g] = 0;
-            for (int j = 0; j < nu; ++j)
-              if (st.D(g, j) != 0.0 && w.fixed[j] == 0.0) w.d_cols[g * nu + w.d_count[g]++] = j;
+            int n = 0;
+            for (int j = 0; j < nu; ++j) {  // branch-free, as ColPattern::find
+              w.d_cols[g * nu + n] = j;
+              n += st.D(g, j) != 0.0 && w.fixed[j] == 0.0 ? 1 : 0;
+            }
+            w.d_count[g] = n;
           }
           num_sides_ += static_cast<int>(w.mask.sum());
         },
         qp.stages, work_);
     return feasible;
+  }
+
+  // With the matrices and bounds as analysed before, only x_0 (data) can move the value of a dropped row: the
+  // general rows of stage 0 that x_0 and fixed inputs determine (see analyse).
+  bool dropped_rows_feasible(const Problem& qp) const noexcept {
+    if constexpr (kX0Given) {
+      using St = detail::Bare<decltype(qp.stages.template stage<0>())>;
+      if constexpr (St::ng > 0 && St::nx == Problem::nx0) {
+        const auto& st = qp.stages.template stage<0>();
+        const auto& w = work_.template stage<0>();
+        constexpr int nh = St::nbu + St::nbx + St::ng;
+        for (int g = 0; g < St::ng; ++g) {
+          const int i = St::nbu + St::nbx + g;
+          if (w.mask[i] != 0.0 || w.mask[nh + i] != 0.0) continue;
+          double val = st.C.row(g).dot(qp.x0);
+          if constexpr (St::nu > 0) val += st.D.row(g).dot(w.ufix);
+          const double tol = 1e-9 * (1.0 + std::abs(val));
+          if ((finite_lower(st.lg[g]) && val < st.lg[g] - tol) || (finite_upper(st.ug[g]) && val > st.ug[g] + tol))
+            return false;
+        }
+      }
+    }
+    (void)qp;
+    return true;
   }
 
   // ---- the probe's cache -------------------------------------------------------------------------
@@ -440,6 +478,13 @@ class RiccatiIpm {
           }
         },
         qp.stages, work_);
+    return same;
+  }
+  // Whether every stage's fixed inputs are those remembered with the Hessian (its blocks declared unchanged).
+  bool same_fixed() const noexcept {
+    bool same = true;
+    for_each_stage([&](int, const auto& w) { same = same && (w.fixed.array() == w.fixed_seen.array()).all(); },
+                   work_);
     return same;
   }
   void remember_hessian(const Problem& qp) noexcept {
@@ -1029,13 +1074,26 @@ class RiccatiIpm {
   //          J d inside the recession cone of the finite sides and r'u + q'x < 0 along it: the cost is unbounded.
   // The stage workspaces' step vectors (du, dx, dpi) serve as scratch: the next Newton solve overwrites them.
   Status certificate(const Problem& qp) noexcept {
-    double nd = 0.0, nz = 0.0, sj = 1.0, sb = 1.0, sg = 1.0;
+    // The size of the iterate first: the data scales are read only when it diverges (every iteration calls this).
+    double nd = 0.0, nz = 0.0;
     for_each_stage(
-        [&](int k, const auto& st, auto& w) {
+        [&](int k, auto& w) {
+          using Wk = detail::Bare<decltype(w)>;
+          if constexpr (Wk::nxn > 0) nd = std::max(nd, w.pi.template lpNorm<Eigen::Infinity>());
+          for (int i = 0; i < Wk::nc; ++i) nd = std::max(nd, w.mask[i] * w.lam[i]);
+          for (int j = 0; j < Wk::nu; ++j)
+            if (w.fixed[j] == 0.0) nz = std::max(nz, std::abs(w.u[j]));
+          if (k > 0 || !kX0Given) nz = std::max(nz, max_abs(w.x));
+        },
+        work_);
+    // Both tests below need nd > 1e6 or nz > 1e6 sb with sb >= 1.
+    if (!(nd > 1e6) && !(nz > 1e6)) return Status::kSolved;
+    double sj = 1.0, sb = 1.0, sg = 1.0;
+    for_each_stage(
+        [&](int, const auto& st, auto& w) {
           using St = detail::Bare<decltype(st)>;
           constexpr int nh = St::nbu + St::nbx + St::ng;
           if constexpr (St::nx_next > 0) {
-            nd = std::max(nd, w.pi.template lpNorm<Eigen::Infinity>());
             sj = std::max(sj, 1.0 + std::max(max_abs(st.A), max_abs(st.B)));
             sb = std::max(sb, 1.0 + st.b.template lpNorm<Eigen::Infinity>());
           }
@@ -1046,12 +1104,7 @@ class RiccatiIpm {
             if (w.mask[i] != 0.0) sb = std::max(sb, 1.0 + std::abs(lo));
             if (w.mask[nh + i] != 0.0) sb = std::max(sb, 1.0 + std::abs(up));
           }
-          for (int i = 0; i < 2 * nh; ++i) nd = std::max(nd, w.mask[i] * w.lam[i]);
-          for (int j = 0; j < St::nu; ++j) {
-            if (w.fixed[j] == 0.0) nz = std::max(nz, std::abs(w.u[j]));
-            sg = std::max(sg, 1.0 + std::abs(st.r[j]));
-          }
-          if (k > 0 || !kX0Given) nz = std::max(nz, max_abs(w.x));
+          for (int j = 0; j < St::nu; ++j) sg = std::max(sg, 1.0 + std::abs(st.r[j]));
           for (int j = 0; j < St::nx; ++j) sg = std::max(sg, 1.0 + std::abs(st.q[j]));
         },
         qp.stages, work_);
@@ -1246,6 +1299,7 @@ class RiccatiIpm {
   Work work_;
   int num_sides_ = 0;
   double reg_ = 0.0;
+  bool data_known_ = false;    // the last solve validated and analysed its problem (ProblemChange may skip both)
   bool hessian_seen_ = false;  // the *_seen blocks hold the Hessian of the last probed problem
   int hessian_psd_ = -1;       // whether its stage blocks are positive semidefinite: -1 not checked yet, 0, 1
   double mu_ = 0.0, res_stat_ = 0.0, res_eq_ = 0.0, res_ineq_ = 0.0, res_comp_ = 0.0;
