@@ -40,10 +40,15 @@ option(LEGQP_WARNINGS_AS_ERRORS "Treat warnings in our own targets as errors" ON
 # Np = N..0 of N = 10 and 20 into the tools, benchmarks and reference tests; OFF (scripts/test, CI) a subset.
 option(LEGQP_EVERY_NP "Compile every condensing level Np into tools, benchmarks and reference tests" ON)
 # With LEGQP_EVERY_NP=OFF: two levels per horizon (Np = 3 and 1 at N = 10, 7 and 1 at N = 20) instead of four, for
-# the test build (scripts/test, CI): tools/compiled_np.hpp. For this project's own targets only.
+# scripts/bench; or one (Np = 3 at N = 10, 1 at N = 20) for the test build (scripts/test, CI), whose build is most
+# of CI's 15 minutes: tools/compiled_np.hpp. For this project's own targets only.
 option(LEGQP_FEW_NP "With LEGQP_EVERY_NP=OFF, compile two condensing levels per horizon instead of four" OFF)
+option(LEGQP_ONE_NP "With LEGQP_EVERY_NP=OFF, compile one condensing level per horizon (overrides LEGQP_FEW_NP)" OFF)
 if(LEGQP_FEW_NP)
   add_compile_definitions(LEGQP_FEW_NP=1)
+endif()
+if(LEGQP_ONE_NP)
+  add_compile_definitions(LEGQP_ONE_NP=1)
 endif()
 set(LEGQP_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Folder with the reference data and models")
 

@@ -6,8 +6,8 @@
 /// separate instantiation: the compile cost grows with the number of levels. The CMake option `LEGQP_EVERY_NP`
 /// (compile definition of the same name, 0 or 1) chooses between every level 1 <= Np < N and a representative
 /// subset: N - 1, one uneven middle value (N = 10: 3, N = 20: 7), 2 and 1. Np = N (the sparse problem) and
-/// Np = 0 (full condensing, a dense QP) are always available and not listed here. `LEGQP_FEW_NP` (the test
-/// build) narrows the subset to two levels per horizon.
+/// Np = 0 (full condensing, a dense QP) are always available and not listed here. `LEGQP_FEW_NP` (scripts/bench)
+/// narrows the subset to two levels per horizon, `LEGQP_ONE_NP` (the test build) to one.
 
 #include <Eigen/Core>
 #include <string>
@@ -22,6 +22,9 @@
 #endif
 #ifndef LEGQP_FEW_NP
 #define LEGQP_FEW_NP 0
+#endif
+#ifndef LEGQP_ONE_NP
+#define LEGQP_ONE_NP 0
 #endif
 
 namespace legqp::tools {
@@ -53,10 +56,22 @@ template <int N>
 struct CompiledNpOf {
   using type = typename detail::EveryNp<N, std::make_integer_sequence<int, N - 1>>::type;
 };
-#if !LEGQP_EVERY_NP && LEGQP_FEW_NP
-// The test build's pair (CMake option LEGQP_FEW_NP): an uneven partition (N = 10, Np = 3: blocks of 4, 3, 3;
+#if !LEGQP_EVERY_NP && LEGQP_ONE_NP
+// The test build's levels (CMake option LEGQP_ONE_NP): the uneven partition at N = 10 (Np = 3: blocks of 4, 3, 3)
+// and the single block at N = 20, whose 240 inputs are over the fixed-size limit (heap workspace). Each level is a
+// problem type with its own solver instantiations, and the build is most of CI's 15 minutes.
+template <>
+struct CompiledNpOf<10> {
+  using type = NpList<3>;
+};
+template <>
+struct CompiledNpOf<20> {
+  using type = NpList<1>;
+};
+#elif !LEGQP_EVERY_NP && LEGQP_FEW_NP
+// scripts/bench's pair (CMake option LEGQP_FEW_NP): an uneven partition (N = 10, Np = 3: blocks of 4, 3, 3;
 // N = 20, Np = 7: six of 3 and one of 2) and the single block, whose N = 20 stage is over the fixed-size limit
-// (heap workspace). Each level is a problem type with its own solver instantiations, so CI compiles two.
+// (heap workspace).
 template <>
 struct CompiledNpOf<10> {
   using type = NpList<3, 1>;

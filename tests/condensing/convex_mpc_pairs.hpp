@@ -3,9 +3,9 @@
 // fully condensed QP DenseQp<12 N, 0, 16 N>, fixed-size, no equality rows), the stage-wise solvers at Np = N and at
 // a partial level. Each solves a standing and a trotting cycle with its settings; the expanded solution must be a
 // KKT point of the sparse problem to what those settings promise, its first forces must match the sparse
-// RiccatiIpm (balance mode) to what that accuracy allows, and a repeated cycle must not allocate. Shared by the
-// test_convex_mpc_pairs_n*.cpp files, one horizon per translation unit (the two-core build compiles them side by
-// side).
+// RiccatiIpm (balance mode) to what that accuracy allows, and a repeated cycle must not allocate. Shared by
+// test_convex_mpc.cpp (N = 10, beside the other ConvexMpc tests, which instantiate some of the same types) and
+// test_convex_mpc_pairs_n20.cpp: one horizon per translation unit, compiled side by side on two cores.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -127,6 +127,11 @@ void check_pair_cases(const char* solver, const typename ConvexMpc<N, Np, Solver
   for (const Case<N>& c : {standing<N>(), trotting<N>()}) check_pair<N, Np, Solver>(solver, c, settings, kkt_tol, force_tol);
 }
 
+// The partial level of the stage-wise pairs: uneven blocks (N = 10: 3, 3, 2, 2), and at N = 10 the level
+// test_convex_mpc.cpp also runs, so that the TU holding both compiles ConvexMpc<10, 4, RiccatiIpm> once.
+template <int N>
+inline constexpr int kPartialNp = N / 2 - 1;
+
 // Force tolerances: the reference meets tol_stat = 1e-6 itself, and along the forces the curvature can be as low
 // as R = 1e-5 I, so what a 1e-6 solver guarantees is loose; the first forces (~100 N) of two such solvers agree to
 // 1e-4 N, a 1e-5 solver (ProxAlm) to ten times that.
@@ -148,7 +153,8 @@ inline AdmmSettings polished() {
 
 }  // namespace legqp::test::pairs
 
-// The pairs of one horizon N, as tests named <Solver>N<N>; each test_convex_mpc_pairs_n*.cpp expands it once.
+// The pairs of one horizon N, as tests named <Solver>N<N>; test_convex_mpc.cpp expands it for N = 10,
+// test_convex_mpc_pairs_n20.cpp for N = 20.
 //  - DenseIpm, ConvexMpc's default IpmSettings{} (HPIPM speed mode): stationarity <= tol_stat = 1e-6 and the other
 //    residuals <= 1e-8; the expansion makes the dynamics rows exact and keeps the stationarity of the forces, so
 //    the sparse problem's KKT residual is the dense one's: 1e-6.
@@ -159,14 +165,14 @@ inline AdmmSettings polished() {
 //    errors: 1e-8 leaves room for the conditioning of the condensed Hessian (forces weighted 1e-5 next to states
 //    weighted up to 200), and the forces are limited by the reference's accuracy, 1e-4 N.
 //  - The ADMMs at the contract's tolerance with polish (`polished()`).
-//  - RiccatiIpm in balance mode at a partial level (Np = N is the reference itself).
+//  - RiccatiIpm in balance mode at the partial level kPartialNp (Np = N is the reference itself).
 #define LEGQP_CONVEX_MPC_PAIR_TESTS(N)                                                                              \
   TEST(ConvexMpcPairs, DenseIpmN##N) {                                                                              \
-    legqp::test::pairs::check_pair_cases<N, 0, legqp::DenseIpm>("DenseIpm", legqp::IpmSettings{}, 1e-6,            \
+    legqp::test::pairs::check_pair_cases<N, 0, legqp::DenseIpm>("DenseIpm", legqp::IpmSettings{}, 1e-6,             \
                                                                 legqp::test::pairs::kForceTol);                     \
   }                                                                                                                 \
   TEST(ConvexMpcPairs, ProxAlmN##N) {                                                                               \
-    legqp::test::pairs::check_pair_cases<N, 0, legqp::ProxAlm>("ProxAlm", legqp::ProxAlmSettings{}, 1e-6,          \
+    legqp::test::pairs::check_pair_cases<N, 0, legqp::ProxAlm>("ProxAlm", legqp::ProxAlmSettings{}, 1e-6,           \
                                                                10 * legqp::test::pairs::kForceTol);                 \
   }                                                                                                                 \
   TEST(ConvexMpcPairs, OnlineActiveSetN##N) {                                                                       \
@@ -186,12 +192,13 @@ inline AdmmSettings polished() {
                                                                  legqp::test::pairs::kAdmmForceTol);                \
   }                                                                                                                 \
   TEST(ConvexMpcPairs, OcpAdmmN##N) {                                                                               \
+    constexpr int kNp = legqp::test::pairs::kPartialNp<N>;                                                          \
     legqp::test::pairs::check_pair_cases<N, N, legqp::OcpAdmm>("OcpAdmm", legqp::test::pairs::polished(), 1e-6,     \
                                                                legqp::test::pairs::kAdmmForceTol);                  \
-    legqp::test::pairs::check_pair_cases<N, N / 2, legqp::OcpAdmm>("OcpAdmm", legqp::test::pairs::polished(), 1e-6, \
-                                                                   legqp::test::pairs::kAdmmForceTol);              \
+    legqp::test::pairs::check_pair_cases<N, kNp, legqp::OcpAdmm>("OcpAdmm", legqp::test::pairs::polished(), 1e-6,   \
+                                                                 legqp::test::pairs::kAdmmForceTol);                \
   }                                                                                                                 \
   TEST(ConvexMpcPairs, RiccatiIpmN##N) {                                                                            \
-    legqp::test::pairs::check_pair_cases<N, N / 2, legqp::RiccatiIpm>(                                              \
+    legqp::test::pairs::check_pair_cases<N, legqp::test::pairs::kPartialNp<N>, legqp::RiccatiIpm>(                  \
         "RiccatiIpm", legqp::IpmSettings::for_mode(legqp::IpmMode::kBalance), 1e-6, legqp::test::pairs::kForceTol); \
   }

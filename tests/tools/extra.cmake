@@ -96,21 +96,24 @@ if(TARGET legqp-solve)
   # Condensing (--np): partial with an OCP solver, full with a dense solver and with admm (DenseAdmm); the
   # reported point is the expanded one, judged on the original problem. Objective agreement with the sparse solve
   # at every compiled level is checked in test_solver_registry.cpp (ToolsCondensing.*).
+  # The levels compiled in (tools/compiled_np.hpp): the test build's one per horizon, else 3, 1 and 7, 1 at least.
+  if(NOT LEGQP_EVERY_NP AND LEGQP_ONE_NP)
+    set(levels_10 3)
+    set(levels_20 1)
+  else()
+    set(levels_10 3 1)
+    set(levels_20 7 1)
+  endif()
   foreach(n 10 20)
-    if(n EQUAL 10)
-      set(mid 3)
-    else()
-      set(mid 7)
-    endif()
-    add_test(NAME tools.cli.N${n}.np${mid}.balance COMMAND ${cli} --ocp ${ocp_dir}/qp_N${n}.json --solver ipm:balance --np ${mid})
-    set_tests_properties(tools.cli.N${n}.np${mid}.balance PROPERTIES LABELS tools
-                         PASS_REGULAR_EXPRESSION "\"status\":\"solved\".*\"np\":${mid},\"condense_us\":[0-9.e+-]+,\"qp_solve_us\":[0-9.e+-]+,\"expand_us\":[0-9.e+-]+,\"N\":${n}")
-    add_test(NAME tools.cli.N${n}.np${mid}.warm COMMAND ${cli} --ocp ${ocp_dir}/qp_N${n}.json --solver ipm:balance --np ${mid} --warm --repeat 3)
-    set_tests_properties(tools.cli.N${n}.np${mid}.warm PROPERTIES LABELS tools
-                         PASS_REGULAR_EXPRESSION "\"status\":\"solved\".*\"np\":${mid}.*\"warm\":true.*\"warm_start_from\":\"solved\"")
-    add_test(NAME tools.cli.N${n}.np1.balance COMMAND ${cli} --ocp ${ocp_dir}/qp_N${n}.json --solver ipm:balance --np 1)
-    set_tests_properties(tools.cli.N${n}.np1.balance PROPERTIES LABELS tools
-                         PASS_REGULAR_EXPRESSION "\"status\":\"solved\".*\"np\":1,")
+    list(GET levels_${n} 0 first)
+    foreach(np ${levels_${n}})
+      add_test(NAME tools.cli.N${n}.np${np}.balance COMMAND ${cli} --ocp ${ocp_dir}/qp_N${n}.json --solver ipm:balance --np ${np})
+      set_tests_properties(tools.cli.N${n}.np${np}.balance PROPERTIES LABELS tools
+                           PASS_REGULAR_EXPRESSION "\"status\":\"solved\".*\"np\":${np},\"condense_us\":[0-9.e+-]+,\"qp_solve_us\":[0-9.e+-]+,\"expand_us\":[0-9.e+-]+,\"N\":${n}")
+    endforeach()
+    add_test(NAME tools.cli.N${n}.np${first}.warm COMMAND ${cli} --ocp ${ocp_dir}/qp_N${n}.json --solver ipm:balance --np ${first} --warm --repeat 3)
+    set_tests_properties(tools.cli.N${n}.np${first}.warm PROPERTIES LABELS tools
+                         PASS_REGULAR_EXPRESSION "\"status\":\"solved\".*\"np\":${first}.*\"warm\":true.*\"warm_start_from\":\"solved\"")
     foreach(solver dense-ipm:balance dual-active-set admm)
       set(extra "")
       if(solver STREQUAL "admm")
@@ -125,14 +128,18 @@ if(TARGET legqp-solve)
   set_tests_properties(tools.cli.N10.np3.admm PROPERTIES LABELS tools
                        PASS_REGULAR_EXPRESSION "\"solver\":\"admm\",\"status\":\"solved\".*\"np\":3,")
   # Large blocks (one block of 120 inputs at N = 10, of 240 inputs and 320 rows at N = 20): OcpAdmm's heap workspace.
-  add_test(NAME tools.cli.N10.np1.admm COMMAND ${cli} --ocp ${ocp_dir}/qp_N10.json --solver admm --np 1 --polish --tol 1e-6)
+  if(1 IN_LIST levels_10)
+    add_test(NAME tools.cli.N10.np1.admm COMMAND ${cli} --ocp ${ocp_dir}/qp_N10.json --solver admm --np 1 --polish --tol 1e-6)
+    set_tests_properties(tools.cli.N10.np1.admm PROPERTIES LABELS tools
+                         PASS_REGULAR_EXPRESSION "\"solver\":\"admm\",\"status\":\"solved\".*\"np\":1,")
+  endif()
   # The status contract in the CLI: OSQP's own test passes at its 1e-3 tolerances, the KKT residual of the original
   # problem (2e-5) is above the contract's 1e-6.
   add_test(NAME tools.cli.N10.np0.admm_defaults COMMAND ${cli} --ocp ${ocp_dir}/qp_N10.json --solver admm --np 0)
   set_tests_properties(tools.cli.N10.np0.admm_defaults PROPERTIES LABELS tools
                        PASS_REGULAR_EXPRESSION "\"solver\":\"admm\",\"status\":\"solved_inaccurate\".*\"np\":0,")
   add_test(NAME tools.cli.N20.np1.admm COMMAND ${cli} --ocp ${ocp_dir}/qp_N20.json --solver admm --np 1 --polish --tol 1e-6)
-  set_tests_properties(tools.cli.N10.np1.admm tools.cli.N20.np1.admm PROPERTIES LABELS tools
+  set_tests_properties(tools.cli.N20.np1.admm PROPERTIES LABELS tools
                        PASS_REGULAR_EXPRESSION "\"solver\":\"admm\",\"status\":\"solved\".*\"np\":1,")
   foreach(solver dense-ipm:balance admm)
     set(extra "")

@@ -179,9 +179,12 @@ TEST(ToolsCondensing, AdmmTakesOcpFilesAtEveryStructureAndDenseFiles) {
   for (const auto& x : tools::solver_registry()) count += x.name == "admm";
   EXPECT_EQ(count, 1);
   const auto p = load(10);
-  // Np = 1 is one block of 120 inputs, over the fixed-size limit (OcpAdmm's heap workspace): its timed solve
-  // allocates nothing either.
-  for (int np : {-1, 3, 1, 0}) {
+  // Sparse, every compiled level and dense. Np = 1, where compiled, is one block of 120 inputs, over the
+  // fixed-size limit (OcpAdmm's heap workspace): its timed solve allocates nothing either.
+  std::vector<int> levels{-1};
+  [&]<int... Ks>(tools::NpList<Ks...>) { (levels.push_back(Ks), ...); }(tools::CompiledNp<10>{});
+  levels.push_back(0);
+  for (int np : levels) {
     tools::RunOptions o;
     o.np = np;
     const tools::RunResult r = run_once("admm", p, o, np == 1);
