@@ -1,7 +1,9 @@
 // The limit (docs/benchmarks.md, "Flops and this machine's peak"): the double-precision FMA peak of one core of
 // this machine, measured by a loop of independent fused multiply-adds; the flop count of one interior-point
 // iteration on the reference MPC problems, as a dense-block implementation executes it (the model below); and the
-// fraction of the peak that RiccatiIpm and DenseIpm reach, in each mode, on cold solves of the shared problems.
+// fraction of the peak that RiccatiIpm and DenseIpm reach, in each mode, on cold solves of the shared problems;
+// and the fraction each shared kernel (Cholesky, triangular solve, the small products) reaches alone on the block
+// sizes of those problems.
 //
 // The rate is dense-equivalent: the flops of the dense-block model over the measured time. RiccatiIpm skips the
 // structural zeros of A, B and D (docs/ipm.md) and DenseIpm the zero coefficients of the condensed rows in C'G C,
@@ -217,6 +219,124 @@ void dense_rows(const std::string& shared, int n_horizon, double min_time, std::
   }
 }
 
+// ---- the kernels one at a time, on the block sizes the MPC iteration uses --------------------------------------
+
+struct KernelRow {
+  std::string kernel, size;
+  double flops = 0.0, median_ns = 0.0;
+};
+
+// Makes the compiler assume that any memory may have changed.
+inline void clobber() {
+#if defined(__GNUC__)
+  asm volatile("" : : : "memory");
+#endif
+}
+
+// Lets `p`'s object escape, so that `clobber()` may have changed it as far as the compiler knows.
+inline void escape(const void* p) {
+#if defined(__GNUC__)
+  asm volatile("" : : "g"(p) : "memory");
+#else
+  (void)p;
+#endif
+}
+
+// Median of batches of `reps` calls, in nanoseconds per call (one call is far below the clock's resolution).
+template <class F>
+double median_ns(F&& call, int reps, double min_time) {
+  std::vector<double> t;
+  for (double spent = 0.0; spent < min_time || t.size() < 20;) {
+    const auto t0 = Clock::now();
+    for (int r = 0; r < reps; ++r) {
+      call();
+      clobber();  // the next call reads its inputs again: no work hoisted out of the batch
+    }
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    spent += s;
+    t.push_back(1e9 * s / reps);
+  }
+  std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
+  return t[t.size() / 2];
+}
+
+// A symmetric positive definite n x n matrix (well conditioned), fixed-size or heap-sized.
+template <class M>
+void make_spd(M& m) {
+  const Eigen::Index n = m.rows();
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < n; ++i) m(i, j) = 1.0 / (1.0 + static_cast<double>(i + j));
+  m.diagonal().array() += static_cast<double>(n);
+}
+
+// The Cholesky kernels (row loops for fixed blocks: the free inputs of a stage; column axpys for heap blocks: a
+// condensed stage, the dense IPM), the triangular solve, and the products of products.hpp the recursion and the
+// residuals are made of, each on the sizes of the N = 10 / 20 MPC: 13 states, 12 inputs, 16 friction rows.
+template <class Sink>
+void kernel_rows(double min_time, std::vector<KernelRow>& rows, Sink& sink) {
+  namespace d = legqp::detail;
+  {
+    legqp::Mat<12, 12> a, l;
+    make_spd(a);
+    escape(&a);
+    rows.push_back({"cholesky_lower", "12 x 12", 12.0 * 12 * 12 / 3, median_ns([&] {
+                      l = a;
+                      sink += static_cast<double>(d::cholesky_lower(l, 12));
+                    }, 2000, min_time)});
+    legqp::Vec<12> x = legqp::Vec<12>::Ones();
+    rows.push_back({"solve_lower", "12 x 12", 12.0 * 12, median_ns([&] {
+                      d::solve_lower(l, x, 12);
+                      sink += x[0];
+                    }, 4000, min_time)});
+  }
+  for (int n : {120, 240}) {
+    Eigen::MatrixXd a(n, n), l(n, n);
+    make_spd(a);
+    escape(a.data());
+    rows.push_back({"cholesky_lower_cols", std::to_string(n) + " x " + std::to_string(n),
+                    static_cast<double>(n) * n * n / 3, median_ns([&] {
+                      l = a;
+                      sink += static_cast<double>(d::cholesky_lower_cols(l, n));
+                    }, 4, min_time)});
+  }
+  {
+    legqp::Mat<13, 13> p = legqp::Mat<13, 13>::Constant(0.5), a = legqp::Mat<13, 13>::Identity(), c;
+    legqp::Mat<13, 12> b = legqp::Mat<13, 12>::Constant(0.25), pb;
+    legqp::Vec<13> v = legqp::Vec<13>::Ones(), y = legqp::Vec<13>::Zero();
+    legqp::Mat<16, 12> dm = legqp::Mat<16, 12>::Constant(0.3);
+    legqp::Vec<12> u = legqp::Vec<12>::Ones();
+    legqp::Vec<16> g = legqp::Vec<16>::Zero();
+    for (const void* q : {static_cast<const void*>(&p), static_cast<const void*>(&a), static_cast<const void*>(&b),
+                          static_cast<const void*>(&v), static_cast<const void*>(&y), static_cast<const void*>(&dm),
+                          static_cast<const void*>(&u), static_cast<const void*>(&g)})
+      escape(q);
+    rows.push_back({"gemm_set (P A)", "13 x 13 x 13", 2.0 * 13 * 13 * 13, median_ns([&] {
+                      d::gemm_set(c, p, a);
+                      sink += c(3, 4);
+                    }, 2000, min_time)});
+    rows.push_back({"gemm_set (P B)", "13 x 13 x 12", 2.0 * 13 * 13 * 12, median_ns([&] {
+                      d::gemm_set(pb, p, b);
+                      sink += pb(3, 4);
+                    }, 2000, min_time)});
+    // The same product on 16 rows: what the state dimension costs when it is not a multiple of the vector width.
+    legqp::Mat<16, 16> p16 = legqp::Mat<16, 16>::Constant(0.5), a16 = legqp::Mat<16, 16>::Identity(), c16;
+    escape(&p16);
+    escape(&a16);
+    rows.push_back({"gemm_set (16-row P A)", "16 x 16 x 16", 2.0 * 16 * 16 * 16, median_ns([&] {
+                      d::gemm_set(c16, p16, a16);
+                      sink += c16(3, 4);
+                    }, 2000, min_time)});
+    rows.push_back({"gemm_add (P v)", "13 x 13 x 1", 2.0 * 13 * 13, median_ns([&] {
+                      d::gemm_add(y, p, v);
+                      sink += y[0];
+                    }, 8000, min_time)});
+    rows.push_back({"gemm_add (D u)", "16 x 12 x 1", 2.0 * 16 * 12, median_ns([&] {
+                      d::gemm_add(g, dm, u);
+                      sink += g[0];
+                    }, 8000, min_time)});
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -257,6 +377,19 @@ int main(int argc, char** argv) {
                   100.0 * gflops / peak);
     out += line;
   }
+  // The kernels alone: what fraction of the peak each reaches on these block sizes, the ceiling of the iteration.
+  std::vector<KernelRow> kernels;
+  double sink = 0.0;
+  kernel_rows(min_time / 4, kernels, sink);
+  out += "\nThe kernels alone, on the MPC's block sizes (median of batches, hot caches):\n\n"
+         "| kernel | size | flops | median ns | GFLOP/s | fraction of peak |\n| --- | --- | --- | --- | --- | --- |\n";
+  for (const KernelRow& k : kernels) {
+    const double gflops = k.flops / k.median_ns;
+    std::snprintf(line, sizeof line, "| `%s` | %s | %.3g | %.1f | %.2f | %.1f %% |\n", k.kernel.c_str(),
+                  k.size.c_str(), k.flops, k.median_ns, gflops, 100.0 * gflops / peak);
+    out += line;
+  }
+  if (!std::isfinite(sink)) out += "\n(a kernel produced a non-finite value)\n";
   std::fputs(out.c_str(), stdout);
   std::error_code ec;
   std::filesystem::create_directories(results, ec);
