@@ -1,6 +1,7 @@
 #pragma once
 /// \file products.hpp
-/// \brief Matrix products that vanish at compile time when a dimension is zero.
+/// \brief Matrix products that vanish at compile time when a dimension is zero, and the column axpys that keep
+/// fixed vectors of any size (the SRBD's 13 states) in whole vector registers.
 ///
 /// The stage shapes of an OCP carry zero sizes (no state at stage 0 when x0 is eliminated, no input at the
 /// terminal stage, no rows): Eigen's products of such fixed zero-size blocks compute nothing but form blocks of a
@@ -19,21 +20,84 @@ using Bare = std::remove_cv_t<std::remove_reference_t<T>>;
 template <class X>
 inline constexpr bool kNonEmpty = (Bare<X>::RowsAtCompileTime != 0 && Bare<X>::ColsAtCompileTime != 0);
 
+/// y[0..R) += s x[0..R) in chunks the vector unit takes whole (8, 4, 2, 1 doubles). Eigen vectorises a fixed
+/// vector whose size is no multiple of its packet (the SRBD's 13 states) one coefficient at a time past the
+/// last full packet; segments of 8 and 4 it takes as one AVX-512 and one AVX2 register.
+template <int R>
+inline void axpy_fixed(double s, const double* x, double* y) noexcept {
+  constexpr int n8 = R / 8 * 8, n4 = (R - n8) / 4 * 4, n2 = (R - n8 - n4) / 2 * 2;
+  if constexpr (n8 > 0) {
+    Eigen::Map<Eigen::Matrix<double, n8, 1>>(y) += s * Eigen::Map<const Eigen::Matrix<double, n8, 1>>(x);
+  }
+  if constexpr (n4 > 0) {
+    Eigen::Map<Eigen::Matrix<double, 4, 1>>(y + n8) += s * Eigen::Map<const Eigen::Matrix<double, 4, 1>>(x + n8);
+  }
+  if constexpr (n2 > 0) {
+    Eigen::Map<Eigen::Matrix<double, 2, 1>>(y + n8 + n4) +=
+        s * Eigen::Map<const Eigen::Matrix<double, 2, 1>>(x + n8 + n4);
+  }
+  if constexpr (R - n8 - n4 - n2 > 0) y[R - 1] += s * x[R - 1];
+}
+
+/// True for a fixed-size column of contiguous doubles (a column of a fixed column-major matrix, a fixed vector).
+template <class X>
+inline constexpr bool kFixedColumn = Bare<X>::RowsAtCompileTime > 0 && Bare<X>::ColsAtCompileTime == 1 &&
+                                     Bare<X>::InnerStrideAtCompileTime == 1 &&
+                                     (Bare<X>::Flags & Eigen::DirectAccessBit) != 0;
+
+/// y += s x for columns: `axpy_fixed` where both are fixed contiguous columns, Eigen's expression otherwise.
+template <class X, class Y>
+inline void axpy(double s, const X& x, Y&& y) noexcept {
+  if constexpr (kFixedColumn<X> && kFixedColumn<Y>) {
+    constexpr int rows = Bare<X>::RowsAtCompileTime;
+    static_assert(rows == static_cast<int>(Bare<Y>::RowsAtCompileTime), "axpy: sizes differ");
+    axpy_fixed<rows>(s, x.data(), y.data());
+  } else {
+    y += s * x;
+  }
+}
+
+/// Matrix times vector as axpys over the matrix's columns: a fixed column-major matrix with contiguous columns and
+/// a fixed contiguous result. Eigen's lazy product computes the rows past the last full packet as strided dot
+/// products, which on 13 rows cost as much as the rest.
+template <class A, class B, class D>
+inline constexpr bool kAxpyForm = Bare<A>::RowsAtCompileTime > 0 && Bare<A>::ColsAtCompileTime > 0 &&
+                                  !Bare<A>::IsRowMajor && (Bare<A>::Flags & Eigen::DirectAccessBit) != 0 &&
+                                  Bare<A>::InnerStrideAtCompileTime == 1 && Bare<B>::ColsAtCompileTime == 1 &&
+                                  kFixedColumn<D>;
+
 /// d += a * b, skipped when a dimension is zero at compile time.
 template <class D, class A, class B>
 inline void gemm_add(D&& d, const A& a, const B& b) noexcept {
-  if constexpr (kNonEmpty<D> && kNonEmpty<A> && kNonEmpty<B>) d.noalias() += a.lazyProduct(b);
+  if constexpr (kNonEmpty<D> && kNonEmpty<A> && kNonEmpty<B>) {
+    if constexpr (kAxpyForm<A, B, D>) {
+      for (int k = 0; k < Bare<A>::ColsAtCompileTime; ++k) axpy(b[k], a.col(k), d);
+    } else {
+      d.noalias() += a.lazyProduct(b);
+    }
+  }
 }
 /// d -= a * b, skipped when a dimension is zero at compile time.
 template <class D, class A, class B>
 inline void gemm_sub(D&& d, const A& a, const B& b) noexcept {
-  if constexpr (kNonEmpty<D> && kNonEmpty<A> && kNonEmpty<B>) d.noalias() -= a.lazyProduct(b);
+  if constexpr (kNonEmpty<D> && kNonEmpty<A> && kNonEmpty<B>) {
+    if constexpr (kAxpyForm<A, B, D>) {
+      for (int k = 0; k < Bare<A>::ColsAtCompileTime; ++k) axpy(-b[k], a.col(k), d);
+    } else {
+      d.noalias() -= a.lazyProduct(b);
+    }
+  }
 }
 /// d = a * b (zero when the inner dimension is zero).
 template <class D, class A, class B>
 inline void gemm_set(D&& d, const A& a, const B& b) noexcept {
   if constexpr (kNonEmpty<D> && kNonEmpty<A> && kNonEmpty<B>) {
-    d.noalias() = a.lazyProduct(b);
+    if constexpr (kAxpyForm<A, B, D>) {
+      d.setZero();
+      for (int k = 0; k < Bare<A>::ColsAtCompileTime; ++k) axpy(b[k], a.col(k), d);
+    } else {
+      d.noalias() = a.lazyProduct(b);
+    }
   } else if constexpr (kNonEmpty<D>) {
     d.setZero();
   }

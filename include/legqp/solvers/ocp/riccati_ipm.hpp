@@ -83,7 +83,7 @@ struct ColPattern {
   template <class M, class P, class Out>
   void mul_col(const P& pm, const M& m, int c, Out&& out) const noexcept {
     out.setZero();
-    for (int i = start[c]; i < start[c + 1]; ++i) out.noalias() += m(rows[i], c) * pm.col(rows[i]);
+    for (int i = start[c]; i < start[c + 1]; ++i) axpy(m(rows[i], c), pm.col(rows[i]), out);
   }
 };
 
@@ -841,31 +841,25 @@ class RiccatiIpm {
               w.Wt.col(a) = Sk.row(ja).transpose();
               if (sparse_a && w.b_pat.sparse) {
                 for (int i = w.b_pat.start[ja]; i < w.b_pat.start[ja + 1]; ++i)
-                  w.Wt.col(a).noalias() += st.B(w.b_pat.rows[i], ja) * w.AtP.col(w.b_pat.rows[i]);
+                  detail::axpy(st.B(w.b_pat.rows[i], ja), w.AtP.col(w.b_pat.rows[i]), w.Wt.col(a));
               } else {
                 w.Wt.col(a).noalias() += st.A.transpose().lazyProduct(PB.col(a));
               }
-              for (int b = 0; b < a; ++b) w.Wt.col(a) -= w.L(a, b) * w.Wt.col(b);
+              for (int b = 0; b < a; ++b) detail::axpy(-w.L(a, b), w.Wt.col(b), w.Wt.col(a));
               w.Wt.col(a) *= 1.0 / w.L(a, a);
             }
             w.P = Qk;
             if (sparse_a) {
               for (int j = 0; j < nx; ++j)
                 for (int i = w.a_pat.start[j]; i < w.a_pat.start[j + 1]; ++i)
-                  w.P.col(j).noalias() += st.A(w.a_pat.rows[i], j) * w.AtP.col(w.a_pat.rows[i]);
+                  detail::axpy(st.A(w.a_pat.rows[i], j), w.AtP.col(w.a_pat.rows[i]), w.P.col(j));
             } else {
               detail::gemm_set(w.AtP, st.A.transpose(), wn.P);
               detail::gemm_add(w.P, w.AtP, st.A);
             }
-            if constexpr (!detail::Bare<decltype(w)>::kLarge) {
-              if (nf == St::nu) {
-                w.P.noalias() -= w.Wt.lazyProduct(w.Wt.transpose());
-              } else {
-                for (int a = 0; a < nf; ++a) w.P.noalias() -= w.Wt.col(a) * w.Wt.col(a).transpose();
-              }
-            } else {
-              for (int a = 0; a < nf; ++a) w.P.noalias() -= w.Wt.col(a) * w.Wt.col(a).transpose();
-            }
+            // P -= Wt Wt' as rank-one updates, column by column: P.col(j) -= Wt(j, a) Wt.col(a).
+            for (int a = 0; a < nf; ++a)
+              for (int j = 0; j < nx; ++j) detail::axpy(-w.Wt(j, a), w.Wt.col(a), w.P.col(j));
           }
         },
         qp.stages, work_);
@@ -953,7 +947,7 @@ class RiccatiIpm {
           if constexpr (nx > 0) {
             w.p = gx;
             detail::pat_add_tmul(w.a_pat, st.A, pc, w.p);
-            for (int a = 0; a < nf; ++a) w.p -= w.w[a] * w.Wt.col(a);
+            for (int a = 0; a < nf; ++a) detail::axpy(-w.w[a], w.Wt.col(a), w.p);
           }
         },
         qp.stages, work_);
