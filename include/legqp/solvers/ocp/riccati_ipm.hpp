@@ -49,11 +49,8 @@ struct ColPattern {
     int n = 0;
     for (int c = 0; c < C; ++c) {
       start[c] = n;
-      // Branch-free: the row is written always and kept when nonzero (a branch per entry mispredicts).
-      for (int r = 0; r < R; ++r) {
-        rows[n] = r;
-        n += m(r, c) != 0.0 ? 1 : 0;
-      }
+      for (int r = 0; r < R; ++r)
+        if (m(r, c) != 0.0) rows[n++] = r;
     }
     start[C] = n;
     sparse = R > 0 && C > 0 && 3 * n <= R * C;
@@ -426,12 +423,9 @@ class RiccatiIpm {
           for (int j = 0; j < nu; ++j)
             if (w.fixed[j] == 0.0) w.free_idx[w.nfree++] = j;
           for (int g = 0; g < ng; ++g) {
-            int n = 0;
-            for (int j = 0; j < nu; ++j) {  // branch-free, as ColPattern::find
-              w.d_cols[g * nu + n] = j;
-              n += st.D(g, j) != 0.0 && w.fixed[j] == 0.0 ? 1 : 0;
-            }
-            w.d_count[g] = n;
+            w.d_count[g] = 0;
+            for (int j = 0; j < nu; ++j)
+              if (st.D(g, j) != 0.0 && w.fixed[j] == 0.0) w.d_cols[g * nu + w.d_count[g]++] = j;
           }
           num_sides_ += static_cast<int>(w.mask.sum());
         },
