@@ -92,7 +92,6 @@ struct ProblemChange {
   static constexpr ProblemChange vectors_only() noexcept { return {false, false, false}; }
   /// The cost's matrices kept, the rest may change (a closed-loop MPC: new dynamics and contact bounds).
   static constexpr ProblemChange same_hessian() noexcept { return {false, true, true}; }
-  [[nodiscard]] constexpr bool any_matrix_or_bound() const noexcept { return hessian || matrices || bounds; }
 };
 
 }  // namespace legqp
