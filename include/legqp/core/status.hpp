@@ -80,7 +80,8 @@ enum class WarmStart : std::uint8_t {
 /// the validation and the analysis of the parts declared unchanged; the default promises nothing. A promise that
 /// is not kept is the caller's error: the result can then be wrong, but the final KKT check of the problem as
 /// passed still runs, so a NaN is never reported as solved. The first solve of an object, and the one after a
-/// solve that found invalid data, check everything whatever is declared.
+/// solve that found invalid data, check everything whatever is declared. RiccatiIpm takes one; DualActiveSet's and
+/// GoldfarbIdnani's `reuse_matrices` setting is the standing form of the same promise for H, A and C.
 struct ProblemChange {
   bool hessian = true;   ///< the cost's matrices (OCP: Q, R, S; dense: H)
   bool matrices = true;  ///< the constraint matrices (OCP: A, B, C, D; dense: A, C)
