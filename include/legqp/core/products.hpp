@@ -66,12 +66,18 @@ inline constexpr bool kAxpyForm = Bare<A>::RowsAtCompileTime > 0 && Bare<A>::Col
                                   Bare<A>::InnerStrideAtCompileTime == 1 && Bare<B>::ColsAtCompileTime == 1 &&
                                   kFixedColumn<D>;
 
+/// d += sign a b in axpy form (kAxpyForm); sign is +1 or -1, so the products are those of d +/-= a b.
+template <class D, class A, class B>
+inline void axpy_columns(double sign, D& d, const A& a, const B& b) noexcept {
+  for (int k = 0; k < Bare<A>::ColsAtCompileTime; ++k) axpy(sign * b[k], a.col(k), d);
+}
+
 /// d += a * b, skipped when a dimension is zero at compile time.
 template <class D, class A, class B>
 inline void gemm_add(D&& d, const A& a, const B& b) noexcept {
   if constexpr (kNonEmpty<D> && kNonEmpty<A> && kNonEmpty<B>) {
     if constexpr (kAxpyForm<A, B, D>) {
-      for (int k = 0; k < Bare<A>::ColsAtCompileTime; ++k) axpy(b[k], a.col(k), d);
+      axpy_columns(1.0, d, a, b);
     } else {
       d.noalias() += a.lazyProduct(b);
     }
@@ -82,7 +88,7 @@ template <class D, class A, class B>
 inline void gemm_sub(D&& d, const A& a, const B& b) noexcept {
   if constexpr (kNonEmpty<D> && kNonEmpty<A> && kNonEmpty<B>) {
     if constexpr (kAxpyForm<A, B, D>) {
-      for (int k = 0; k < Bare<A>::ColsAtCompileTime; ++k) axpy(-b[k], a.col(k), d);
+      axpy_columns(-1.0, d, a, b);
     } else {
       d.noalias() -= a.lazyProduct(b);
     }
@@ -94,7 +100,7 @@ inline void gemm_set(D&& d, const A& a, const B& b) noexcept {
   if constexpr (kNonEmpty<D> && kNonEmpty<A> && kNonEmpty<B>) {
     if constexpr (kAxpyForm<A, B, D>) {
       d.setZero();
-      for (int k = 0; k < Bare<A>::ColsAtCompileTime; ++k) axpy(b[k], a.col(k), d);
+      axpy_columns(1.0, d, a, b);
     } else {
       d.noalias() = a.lazyProduct(b);
     }

@@ -402,17 +402,11 @@ class RiccatiIpm {
                 const int g = i - nbu - nbx;
                 drop = k == 0 || !w.has_C || st.C.row(g).cwiseAbs().maxCoeff() == 0.0;
                 for (int j = 0; j < nu && drop; ++j) drop = (st.D(g, j) == 0.0 || w.fixed[j] != 0.0);
-                if (drop) {
-                  if constexpr (nu > 0) val = st.D.row(g).dot(w.ufix);
-                  if constexpr (St::nx == Problem::nx0 && St::nx > 0) {
-                    if (k == 0) val += st.C.row(g).dot(qp.x0);
-                  }
-                }
+                if (drop) val = fixed_row_value(qp, st, w, g, k);
               }
             }
             if (drop) {
-              const double tol = 1e-9 * (1.0 + std::abs(val));
-              if ((finite_lower(lo) && val < lo - tol) || (finite_upper(up) && val > up + tol)) feasible = false;
+              if (!fixed_value_admissible(val, lo, up)) feasible = false;
               w.mask[i] = w.mask[nh + i] = 0.0;
             } else {
               w.mask[i] = finite_lower(lo) ? 1.0 : 0.0;
@@ -433,6 +427,24 @@ class RiccatiIpm {
     return feasible;
   }
 
+  // The value of general row g of stage k when the data fix it: D ufix, plus C x_0 at stage 0 when x_0 is given.
+  template <class St, class Wk>
+  static double fixed_row_value(const Problem& qp, const St& st, const Wk& w, int g, int k) noexcept {
+    double val = 0.0;
+    if constexpr (St::nu > 0) val = st.D.row(g).dot(w.ufix);
+    if constexpr (St::nx == Problem::nx0 && St::nx > 0) {
+      if (k == 0) val += st.C.row(g).dot(qp.x0);
+    }
+    (void)qp;
+    (void)k;
+    return val;
+  }
+  // A value the data fix lies within [lo, up] up to a relative 1e-9.
+  static bool fixed_value_admissible(double val, double lo, double up) noexcept {
+    const double tol = 1e-9 * (1.0 + std::abs(val));
+    return !((finite_lower(lo) && val < lo - tol) || (finite_upper(up) && val > up + tol));
+  }
+
   // With the matrices and bounds as analysed before, only x_0 (data) can move the value of a dropped row: the
   // general rows of stage 0 that x_0 and fixed inputs determine (see analyse).
   bool dropped_rows_feasible(const Problem& qp) const noexcept {
@@ -445,11 +457,7 @@ class RiccatiIpm {
         for (int g = 0; g < St::ng; ++g) {
           const int i = St::nbu + St::nbx + g;
           if (w.mask[i] != 0.0 || w.mask[nh + i] != 0.0) continue;
-          double val = st.C.row(g).dot(qp.x0);
-          if constexpr (St::nu > 0) val += st.D.row(g).dot(w.ufix);
-          const double tol = 1e-9 * (1.0 + std::abs(val));
-          if ((finite_lower(st.lg[g]) && val < st.lg[g] - tol) || (finite_upper(st.ug[g]) && val > st.ug[g] + tol))
-            return false;
+          if (!fixed_value_admissible(fixed_row_value(qp, st, w, g, 0), st.lg[g], st.ug[g])) return false;
         }
       }
     }
@@ -467,12 +475,12 @@ class RiccatiIpm {
           using St = detail::Bare<decltype(st)>;
           if constexpr (St::nx > 0) same = same && (st.Q.array() == w.Q_seen.array()).all();
           if constexpr (St::nu > 0) {
-            same = same && (st.R.array() == w.R_seen.array()).all() && (w.fixed.array() == w.fixed_seen.array()).all();
+            same = same && (st.R.array() == w.R_seen.array()).all();
             if constexpr (St::nx > 0) same = same && (st.S.array() == w.S_seen.array()).all();
           }
         },
         qp.stages, work_);
-    return same;
+    return same && same_fixed();
   }
   // Whether every stage's fixed inputs are those remembered with the Hessian (its blocks declared unchanged).
   bool same_fixed() const noexcept {
