@@ -73,6 +73,28 @@ inline void solve_lower_transpose(const ML& L, V& x, Eigen::Index n = -1) noexce
   }
 }
 
+/// x <- L^{-1} x with the reciprocals of L's diagonal given (`dinv`): the solves of an interior-point iteration
+/// share one factor, so its divisions, a dependent chain down the triangle, are done once per factorisation.
+template <class ML, class D, class V>
+inline void solve_lower_dinv(const ML& L, const D& dinv, V& x, Eigen::Index n) noexcept {
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double s = x[i];
+    for (Eigen::Index k = 0; k < i; ++k) s -= L(i, k) * x[k];
+    x[i] = s * dinv[i];
+  }
+}
+
+/// x <- L^{-T} x with the reciprocals of L's diagonal given (see `solve_lower_dinv`).
+template <class ML, class D, class V>
+inline void solve_lower_transpose_dinv(const ML& L, const D& dinv, V& x, Eigen::Index n) noexcept {
+  if constexpr (V::SizeAtCompileTime != Eigen::Dynamic) n = std::min<Eigen::Index>(n, V::SizeAtCompileTime);
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    double s = x[i];
+    for (Eigen::Index k = i + 1; k < n; ++k) s -= L(k, i) * x[k];
+    x[i] = s * dinv[i];
+  }
+}
+
 /// \brief Right-looking lower Cholesky of the leading n x n block, column by column (vectorised axpys, no
 /// temporaries: suitable for large heap matrices). Same pivot classification as `cholesky_lower`.
 template <class Derived>
@@ -119,9 +141,11 @@ inline void solve_lower_transpose_cols(const ML& L, Eigen::Index n, V&& x) noexc
 /// Largest alpha in (0, 1] with v + alpha dv >= 0 on the unmasked entries.
 template <class V, class DV, class M>
 inline double max_step(const V& v, const DV& dv, const M& mask, double alpha) noexcept {
-  for (Eigen::Index i = 0; i < v.size(); ++i)
-    if (mask[i] != 0.0 && dv[i] < 0.0) alpha = std::min(alpha, -v[i] / dv[i]);
-  return alpha;
+  if (v.size() == 0) return alpha;
+  // As the largest rate -dv_i / v_i at which a side closes, in one vectorised pass without branches (a masked
+  // side counts as v = 1, dv = 0, so its rate is 0).
+  const double rate = ((-dv.array()).max(0.0) * mask.array() / (v.array() + (1.0 - mask.array()))).maxCoeff();
+  return rate * alpha > 1.0 ? 1.0 / rate : alpha;
 }
 
 /// HPIPM's fraction to the boundary: about 0.99 of a short step, nearly all of a full one.
@@ -133,10 +157,8 @@ inline double damp_step(double alpha) noexcept {
 template <class V>
 inline double trial_comp_sum(const V& lam, const V& dlam, const V& t, const V& dt, const V& mask, double ap,
                              double ad) noexcept {
-  double s = 0.0;
-  for (Eigen::Index i = 0; i < lam.size(); ++i)
-    if (mask[i] != 0.0) s += (lam[i] + ad * dlam[i]) * (t[i] + ap * dt[i]);
-  return s;
+  if (lam.size() == 0) return 0.0;
+  return ((lam.array() + ad * dlam.array()) * (t.array() + ap * dt.array()) * mask.array()).sum();
 }
 
 /// Mehrotra's centring parameter sigma = (mu_aff / mu)^3, clipped to [0, 1].

@@ -102,6 +102,8 @@ struct RiccatiIpmStage {
   Vec<nu> fixed = Vec<nu>::Zero();
   Vec<nu> ufix = Vec<nu>::Zero();
   bool has_C = false;
+  bool has_S = true;   // S has a nonzero (the SRBD's has none): found whenever the Hessian may have changed
+  bool sk_used = true; // the barrier blocks' S part, S + D'G C, is not identically zero (has_S or has_C)
   std::array<int, ng * nu> d_cols{};  // nonzero columns of each row of D (rows touch few inputs)
   std::array<int, ng> d_count{};
   ColPattern<nxn, nx> a_pat;  // nonzeros of A and B (see ColPattern)
@@ -124,7 +126,9 @@ struct RiccatiIpmStage {
   std::array<int, nu> free_idx{};
   int nfree = 0;
   Vec<nh> gam_h = Vec<nh>::Zero();  // lam/t summed over both sides of each row
+  Vec<nc> inv_t = Vec<nc>::Zero();  // mask / t, set with the barrier terms: t is fixed within an iteration
   BigMat<nu, nu> L;
+  Vec<nu> Ldinv = Vec<nu>::Zero();  // 1 / diag(L) on the free inputs
   BigMat<nx, nu> Wt;
   Mat<nx, nx> P = Mat<nx, nx>::Zero();
   Vec<nx> p = Vec<nx>::Zero();
@@ -201,6 +205,16 @@ inline void add_jt(const St& st, const Wk& wk, const Y& y, GU& gu, GX& gx) noexc
   }
 }
 
+// Calls f(offset, lo, up) for each nonempty row block of a stage ([input boxes; state boxes; general rows], at
+// compile-time offsets into the nh rows) with its bound vectors: loops over a block have fixed bounds and no
+// branch on the row kind, so they vectorise.
+template <class St, class F>
+inline void for_each_row_block(const St& st, F&& f) noexcept {
+  if constexpr (St::nbu > 0) f(std::integral_constant<int, 0>{}, st.lbu, st.ubu);
+  if constexpr (St::nbx > 0) f(std::integral_constant<int, St::nbu>{}, st.lbx, st.ubx);
+  if constexpr (St::ng > 0) f(std::integral_constant<int, St::nbu + St::nbx>{}, st.lg, st.ug);
+}
+
 // Bound of side i (lower sides first) as stored in the problem.
 template <class St>
 inline void row_bounds(const St& st, int i, double& lo, double& up) noexcept {
@@ -253,6 +267,7 @@ class RiccatiIpm {
     data_known_ = false;
     info.status = validate(qp, change);
     if (info.status != Status::kSolved) return finish_invalid(qp, sol, info, clock);
+    if (change.hessian) find_zero_cross_terms(qp);
     if (change.matrices || change.bounds ? !analyse(qp) : !dropped_rows_feasible(qp)) {
       info.status = Status::kPrimalInfeasible;
       return finish_invalid(qp, sol, info, clock);
@@ -665,10 +680,10 @@ class RiccatiIpm {
           using St = detail::Bare<decltype(st)>;
           constexpr int nh = St::nbu + St::nbx + St::ng;
           detail::gemm_set(w.ru, st.R, w.u);
-          detail::gemm_add(w.ru, st.S, w.x);
+          if (w.has_S) detail::gemm_add(w.ru, st.S, w.x);
           w.ru += st.r;
           detail::gemm_set(w.rx, st.Q, w.x);
-          detail::gemm_add(w.rx, st.S.transpose(), w.u);
+          if (w.has_S) detail::gemm_add(w.rx, st.S.transpose(), w.u);
           w.rx += st.q;
           if constexpr (St::nx_next > 0) {
             detail::pat_add_tmul(w.b_pat, st.B, w.pi, w.ru);
@@ -677,20 +692,22 @@ class RiccatiIpm {
           if (with_ineq) {
             Vec<nh> v;
             detail::constraint_values(st, w, w.u, w.x, v);
-            for (int i = 0; i < nh; ++i) {
-              double lo, up;
-              detail::row_bounds(st, i, lo, up);
-              w.rd[i] = w.mask[i] != 0.0 ? v[i] - lo - w.t[i] : 0.0;
-              w.rd[nh + i] = w.mask[nh + i] != 0.0 ? up - v[i] - w.t[nh + i] : 0.0;
-            }
+            detail::for_each_row_block(st, [&](auto offset, const auto& lo, const auto& up) {
+              constexpr int o = decltype(offset)::value;
+              for (int i = 0; i < static_cast<int>(lo.size()); ++i) {
+                const int l = o + i, u = nh + o + i;
+                w.rd[l] = w.mask[l] != 0.0 ? v[l] - lo[i] - w.t[l] : 0.0;
+                w.rd[u] = w.mask[u] != 0.0 ? up[i] - v[l] - w.t[u] : 0.0;
+              }
+            });
             const Vec<nh> y = w.lam.template tail<nh>() - w.lam.template head<nh>();
             detail::add_jt(st, w, y, w.ru, w.rx);
-            for (int i = 0; i < 2 * nh; ++i) {
-              if (w.mask[i] == 0.0) continue;
-              ineq = std::max(ineq, std::abs(w.rd[i]));
-              const double c = w.lam[i] * w.t[i];
-              comp = std::max(comp, c);
-              sum_comp += c;
+            if constexpr (nh > 0) {
+              // rd is 0 on masked sides; the mask keeps their lam t out of the sums.
+              ineq = std::max(ineq, w.rd.cwiseAbs().maxCoeff());
+              const Vec<2 * nh> c = w.lam.cwiseProduct(w.t).cwiseProduct(w.mask);
+              comp = std::max(comp, c.maxCoeff());
+              sum_comp += c.sum();
             }
           } else {
             w.rd.setZero();
@@ -733,6 +750,20 @@ class RiccatiIpm {
            res_comp_ <= settings_.tol_comp;
   }
 
+  // Which stages have S = 0, so that their residuals and barrier blocks skip the products with it.
+  void find_zero_cross_terms(const Problem& qp) noexcept {
+    for_each_stage(
+        [&](int, const auto& st, auto& w) {
+          using St = detail::Bare<decltype(st)>;
+          if constexpr (St::nu > 0 && St::nx > 0) {
+            w.has_S = st.S.cwiseAbs().maxCoeff() > 0.0;
+          } else {
+            w.has_S = false;
+          }
+        },
+        qp.stages, work_);
+  }
+
   // ---- Newton system --------------------------------------------------------------------------
   // Stage matrices with the barrier terms: Rt = R + reg + J_u'GJ_u, St = S + D'G C, Qt = Q + reg + J_x'GJ_x.
   template <class St, class Wk, class MR, class MS, class MQ>
@@ -740,15 +771,19 @@ class RiccatiIpm {
     constexpr int nbu = St::nbu, nbx = St::nbx, ng = St::ng, nh = nbu + nbx + ng;
     Rt = st.R;
     Rt.diagonal().array() += reg_;
-    Stt = st.S;
+    w.sk_used = w.has_S || w.has_C;
+    if (w.sk_used) Stt = st.S;
     Qt = st.Q;
     Qt.diagonal().array() += reg_;
     if (!barrier) {
       w.gam_h.setZero();
       return;
     }
-    for (int i = 0; i < nh; ++i)
-      w.gam_h[i] = w.lam[i] / w.t[i] * w.mask[i] + w.lam[nh + i] / w.t[nh + i] * w.mask[nh + i];
+    // One division per side and iteration: the Newton solves of the iteration multiply by it (a masked side
+    // has t = 1 and mask 0, so its inverse is 0 and every term it enters vanishes).
+    w.inv_t = w.mask.cwiseQuotient(w.t);
+    w.gam_h = w.lam.template head<nh>().cwiseProduct(w.inv_t.template head<nh>()) +
+              w.lam.template tail<nh>().cwiseProduct(w.inv_t.template tail<nh>());
     for (int i = 0; i < nbu; ++i) Rt(st.idxbu[i], st.idxbu[i]) += w.gam_h[i];
     for (int i = 0; i < nbx; ++i) Qt(st.idxbx[i], st.idxbx[i]) += w.gam_h[nbu + i];
     if constexpr (ng > 0) {
@@ -830,6 +865,7 @@ class RiccatiIpm {
               return;
             }
           }
+          for (int a = 0; a < nf; ++a) w.Ldinv[a] = 1.0 / w.L(a, a);
           if constexpr (nx > 0) {
             // With a sparse A, A'P = (P A)' first (P A by axpys over A's nonzeros); then the columns of A'P B
             // and of A'P A are sums over the nonzeros of B's and A's columns.
@@ -838,30 +874,32 @@ class RiccatiIpm {
               for (int c = 0; c < nx; ++c) w.a_pat.mul_col(wn.P, st.A, c, w.PA.col(c));
               w.AtP = w.PA.transpose();
             }
+            // Each column is accumulated in a local (registers, for the SRBD's 13 states) and stored once.
             for (int a = 0; a < nf; ++a) {
               const int ja = w.free_idx[a];
-              w.Wt.col(a) = Sk.row(ja).transpose();
+              Vec<nx> wa = w.sk_used ? Vec<nx>(Sk.row(ja).transpose()) : Vec<nx>::Zero();
               if (sparse_a && w.b_pat.sparse) {
                 for (int i = w.b_pat.start[ja]; i < w.b_pat.start[ja + 1]; ++i)
-                  detail::axpy(st.B(w.b_pat.rows[i], ja), w.AtP.col(w.b_pat.rows[i]), w.Wt.col(a));
+                  detail::axpy(st.B(w.b_pat.rows[i], ja), w.AtP.col(w.b_pat.rows[i]), wa);
               } else {
-                w.Wt.col(a).noalias() += st.A.transpose().lazyProduct(PB.col(a));
+                wa.noalias() += st.A.transpose().lazyProduct(PB.col(a));
               }
-              for (int b = 0; b < a; ++b) detail::axpy(-w.L(a, b), w.Wt.col(b), w.Wt.col(a));
-              w.Wt.col(a) *= 1.0 / w.L(a, a);
+              for (int b = 0; b < a; ++b) detail::axpy(-w.L(a, b), w.Wt.col(b), wa);
+              w.Wt.col(a) = wa * w.Ldinv[a];
             }
-            w.P = Qk;
-            if (sparse_a) {
-              for (int j = 0; j < nx; ++j)
+            if (!sparse_a) detail::gemm_set(w.AtP, st.A.transpose(), wn.P);
+            // P = Qk + A'P A - Wt Wt', column j as Qk.col(j) + sum A(r, j) (A'P).col(r) - sum Wt(j, a) Wt.col(a).
+            for (int j = 0; j < nx; ++j) {
+              Vec<nx> pj = Qk.col(j);
+              if (sparse_a) {
                 for (int i = w.a_pat.start[j]; i < w.a_pat.start[j + 1]; ++i)
-                  detail::axpy(st.A(w.a_pat.rows[i], j), w.AtP.col(w.a_pat.rows[i]), w.P.col(j));
-            } else {
-              detail::gemm_set(w.AtP, st.A.transpose(), wn.P);
-              detail::gemm_add(w.P, w.AtP, st.A);
+                  detail::axpy(st.A(w.a_pat.rows[i], j), w.AtP.col(w.a_pat.rows[i]), pj);
+              } else {
+                detail::gemm_add(pj, w.AtP, st.A.col(j));
+              }
+              for (int a = 0; a < nf; ++a) detail::axpy(-w.Wt(j, a), w.Wt.col(a), pj);
+              w.P.col(j) = pj;
             }
-            // P -= Wt Wt' as rank-one updates, column by column: P.col(j) -= Wt(j, a) Wt.col(a).
-            for (int a = 0; a < nf; ++a)
-              for (int j = 0; j < nx; ++j) detail::axpy(-w.Wt(j, a), w.Wt.col(a), w.P.col(j));
           }
         },
         qp.stages, work_);
@@ -900,12 +938,9 @@ class RiccatiIpm {
     gu = w.ru;
     gx = w.rx;
     if (!barrier) return;
-    Vec<nh> y;
-    for (int i = 0; i < nh; ++i) {
-      const double gl = w.mask[i] != 0.0 ? (w.rm[i] + w.lam[i] * w.rd[i]) / w.t[i] : 0.0;
-      const double gup = w.mask[nh + i] != 0.0 ? (w.rm[nh + i] + w.lam[nh + i] * w.rd[nh + i]) / w.t[nh + i] : 0.0;
-      y[i] = gl - gup;
-    }
+    // rm, lam and rd are 0 on masked sides, and so is inv_t.
+    const Vec<2 * nh> g = (w.rm + w.lam.cwiseProduct(w.rd)).cwiseProduct(w.inv_t);
+    const Vec<nh> y = g.template head<nh>() - g.template tail<nh>();
     add_jt_static(st, w, y, gu, gx);
   }
   template <class St, class Wk, class Y, class GU, class GX>
@@ -944,7 +979,7 @@ class RiccatiIpm {
           if constexpr (detail::Bare<decltype(w)>::kLarge) {
             detail::solve_lower_cols(w.L, nf, w.w);
           } else {
-            detail::solve_lower(w.L, w.w, nf);
+            detail::solve_lower_dinv(w.L, w.Ldinv, w.w, nf);
           }
           if constexpr (nx > 0) {
             w.p = gx;
@@ -971,7 +1006,7 @@ class RiccatiIpm {
           if constexpr (Wk::kLarge) {
             detail::solve_lower_transpose_cols(w.L, nf, c);
           } else {
-            detail::solve_lower_transpose(w.L, c, nf);
+            detail::solve_lower_transpose_dinv(w.L, w.Ldinv, c, nf);
           }
           w.du.setZero();
           for (int a = 0; a < nf; ++a) w.du[w.free_idx[a]] = -c[a];
@@ -989,21 +1024,10 @@ class RiccatiIpm {
           constexpr int nh = St::nbu + St::nbx + St::ng;
           Vec<nh> dv;
           detail::constraint_values(st, w, w.du, w.dx, dv);
-          for (int i = 0; i < nh; ++i) {
-            if (w.mask[i] != 0.0) {
-              w.dt[i] = dv[i] + w.rd[i];
-              w.dlam[i] = -(w.rm[i] + w.lam[i] * w.dt[i]) / w.t[i];
-            } else {
-              w.dt[i] = w.dlam[i] = 0.0;
-            }
-            const int j = nh + i;
-            if (w.mask[j] != 0.0) {
-              w.dt[j] = w.rd[j] - dv[i];
-              w.dlam[j] = -(w.rm[j] + w.lam[j] * w.dt[j]) / w.t[j];
-            } else {
-              w.dt[j] = w.dlam[j] = 0.0;
-            }
-          }
+          // Masked sides get dt = dlam = 0 (mask and inv_t are 0 there).
+          w.dt.template head<nh>() = (dv + w.rd.template head<nh>()).cwiseProduct(w.mask.template head<nh>());
+          w.dt.template tail<nh>() = (w.rd.template tail<nh>() - dv).cwiseProduct(w.mask.template tail<nh>());
+          w.dlam = -(w.rm + w.lam.cwiseProduct(w.dt)).cwiseProduct(w.inv_t);
         },
         qp.stages, work_);
   }
