@@ -376,6 +376,40 @@ TEST(RiccatiIpmKernels, SparseAndDensePathsAgreeOnTheMpc) {
   }
 }
 
+// The MPC's S is zero and the residuals and barrier blocks then skip it; a cross term that appears later (the
+// Hessian declared changed, nothing else) is found and used: the same object gives what a fresh one gives, and
+// not the answer without the term.
+TEST(RiccatiIpmKernels, CrossTermThatAppearsIsUsed) {
+  using L = legqp::io::MpcFileLayout<10>;
+  auto qp = load_file<10>("data/ocp/qp_N10.json");
+  auto solver = std::make_unique<RiccatiIpm<OcpQp<L>>>(IpmSettings::for_mode(IpmMode::kBalance));
+  auto without = std::make_unique<OcpSolution<L>>();
+  ASSERT_EQ(solver->solve(*qp, *without).status, Status::kSolved);
+  auto& st = qp->template stage<4>();
+  ASSERT_EQ(st.S.cwiseAbs().maxCoeff(), 0.0);
+  // A coupling of input 2 and state 5 at half the geometric mean of their weights keeps the block convex.
+  st.S(2, 5) = 0.5 * std::sqrt(st.R(2, 2) * st.Q(5, 5));
+  ASSERT_GT(st.S(2, 5), 0.0);
+  auto same = std::make_unique<OcpSolution<L>>(*without);
+  const auto info = solver->solve(*qp, *same, WarmStart::kPrimalDual, legqp::ProblemChange{true, false, false});
+  ASSERT_EQ(info.status, Status::kSolved);
+  auto fresh = std::make_unique<RiccatiIpm<OcpQp<L>>>(IpmSettings::for_mode(IpmMode::kBalance));
+  auto ref = std::make_unique<OcpSolution<L>>();
+  ASSERT_EQ(fresh->solve(*qp, *ref).status, Status::kSolved);
+  double d_ref = 0.0, d_without = 0.0;
+  legqp::for_each_stage(
+      [&](int, const auto& a, const auto& b, const auto& c) {
+        if constexpr (std::remove_cv_t<std::remove_reference_t<decltype(a.u)>>::SizeAtCompileTime > 0) {
+          d_ref = std::max(d_ref, (a.u - b.u).cwiseAbs().maxCoeff());
+          d_without = std::max(d_without, (a.u - c.u).cwiseAbs().maxCoeff());
+        }
+      },
+      same->stages, ref->stages, without->stages);
+  // Forces of order 100 N, both solves within the KKT tolerances; the coupling moves them by tens of newtons.
+  EXPECT_LE(d_ref, 1e-2);
+  EXPECT_GT(d_without, 1.0);
+}
+
 // A warm start with the Hessian of the last probed problem skips the convexity probe (one factorisation per
 // iteration, none more), gives what a fresh solver gives, and a changed Hessian is probed again: an
 // indefinite R is still caught.
