@@ -357,6 +357,13 @@ def isolated_section(results):
             L.append(f"| {parts[1]} | {parts[2]} | {parts[3]} | {parts[4]} | {b.get('build_us', float('nan')):.1f} | "
                      f"{b.get('solve_us', float('nan')):.1f} | {b['real_time']:.1f} | {b.get('kkt', float('nan')):.1e} |")
         L += [""]
+    revisions = os.path.join(results, "revisions.md")
+    if os.path.exists(revisions):
+        # scripts/compare_revisions.py's table: RiccatiIpm of the revision before the speed work against this one.
+        with open(revisions) as f:
+            L += ["### RiccatiIpm before and after the speed work, side by side (compare_revisions.py)", ""] + \
+                f.read().rstrip().split("\n")
+        L += [""]
     peak = os.path.join(results, "peak.md")
     if os.path.exists(peak):
         # legqp_bench_peak's table as it wrote it: the FMA peak, the dense-block flops of an IPM iteration and the
