@@ -22,6 +22,19 @@ constexpr bool finite_lower(double l) noexcept { return l > -kInfBound; }
 /// True when an upper bound value is a real constraint.
 constexpr bool finite_upper(double u) noexcept { return u < kInfBound; }
 
+namespace detail {
+/// The coefficients of m as one array without gaps (column after column), or nullptr where they are not stored so.
+template <class Derived>
+const double* contiguous_data(const Eigen::DenseBase<Derived>& m) noexcept {
+  if constexpr ((Derived::Flags & Eigen::DirectAccessBit) != 0) {
+    const Derived& d = m.derived();
+    if (d.size() > 0 && d.innerStride() == 1 && (d.outerStride() == d.innerSize() || d.outerSize() <= 1))
+      return d.data();
+  }
+  return nullptr;
+}
+}  // namespace detail
+
 /// True when every coefficient is finite (no NaN, no Inf). Empty objects are finite.
 /// Contiguous storage is read in one branch-free pass (|x| <= DBL_MAX fails exactly for NaN and Inf; OR-ing the
 /// failures is work the compiler vectorises): every solve validates all its data, and a branch per coefficient
@@ -29,19 +42,30 @@ constexpr bool finite_upper(double u) noexcept { return u < kInfBound; }
 template <class Derived>
 bool all_finite(const Eigen::DenseBase<Derived>& m) noexcept {
   constexpr double kMax = std::numeric_limits<double>::max();
-  if constexpr ((Derived::Flags & Eigen::DirectAccessBit) != 0) {
-    const Derived& d = m.derived();
-    if (d.innerStride() == 1 && (d.outerStride() == d.innerSize() || d.outerSize() <= 1)) {
-      const double* p = d.data();
-      bool bad = false;
-      for (Eigen::Index i = 0; i < d.size(); ++i) bad |= !(std::abs(p[i]) <= kMax);
-      return !bad;
-    }
+  if (const double* p = detail::contiguous_data(m)) {
+    bool bad = false;
+    for (Eigen::Index i = 0; i < m.size(); ++i) bad |= !(std::abs(p[i]) <= kMax);
+    return !bad;
   }
   for (Eigen::Index j = 0; j < m.cols(); ++j)
     for (Eigen::Index i = 0; i < m.rows(); ++i)
       if (!(std::abs(m.coeff(i, j)) <= kMax)) return false;
   return true;
+}
+
+/// True when a and b have the same shape and equal coefficients (NaN equals nothing), in one branch-free pass
+/// over contiguous storage: a warm start compares every Hessian block with the one it last probed.
+template <class DA, class DB>
+bool same_values(const Eigen::DenseBase<DA>& a, const Eigen::DenseBase<DB>& b) noexcept {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return false;
+  const double* p = detail::contiguous_data(a);
+  const double* q = detail::contiguous_data(b);
+  if (p != nullptr && q != nullptr) {
+    bool differ = false;
+    for (Eigen::Index i = 0; i < a.size(); ++i) differ |= p[i] != q[i];
+    return !differ;
+  }
+  return (a.derived().array() == b.derived().array()).all();
 }
 
 /// True when no coefficient is NaN (infinite bounds are allowed).

@@ -113,8 +113,9 @@ KktResidual kkt_residual(const OcpQp<Layout>& qp, const OcpSolution<Layout>& sol
         detail::gemm_add(gu, st.R, s.u);
         detail::gemm_add(gu, st.S, s.x);
         detail::gemm_add(gu, st.B.transpose(), s.pi);
-        detail::gemm_add(gu, st.D.transpose(), s.lam_ug);
-        detail::gemm_sub(gu, st.D.transpose(), s.lam_lg);
+        // One product with D' (and C' below) of the multipliers' difference, not one per side.
+        const Vec<St::ng> dlam_g = s.lam_ug - s.lam_lg;
+        detail::gemm_add(gu, st.D.transpose(), dlam_g);
         for (int i = 0; i < St::nbu; ++i) gu[st.idxbu[i]] += s.lam_ubu[i] - s.lam_lbu[i];
         res.stat = std::max(res.stat, detail::nan_to_inf(gu.template lpNorm<Eigen::Infinity>()));
         Vec<St::nbu> ub;
@@ -143,8 +144,8 @@ KktResidual kkt_residual(const OcpQp<Layout>& qp, const OcpSolution<Layout>& sol
         detail::gemm_add(gx, stn.Q, sn.x);
         detail::gemm_add(gx, stn.S.transpose(), sn.u);
         detail::gemm_add(gx, stn.A.transpose(), sn.pi);
-        detail::gemm_add(gx, stn.C.transpose(), sn.lam_ug);
-        detail::gemm_sub(gx, stn.C.transpose(), sn.lam_lg);
+        const Vec<Sn::ng> dlam_g = sn.lam_ug - sn.lam_lg;
+        detail::gemm_add(gx, stn.C.transpose(), dlam_g);
         for (int i = 0; i < Sn::nbx; ++i) gx[stn.idxbx[i]] += sn.lam_ubx[i] - sn.lam_lbx[i];
         res.stat = std::max(res.stat, detail::nan_to_inf(gx.template lpNorm<Eigen::Infinity>()));
       },

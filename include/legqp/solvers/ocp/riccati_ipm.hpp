@@ -401,6 +401,17 @@ class RiccatiIpm {
               }
             }
           }
+          // The free inputs, then the nonzero free columns of each row of D (column by column: contiguous reads,
+          // the fixed columns skipped); a general row with none and no state term is fixed by the data.
+          w.nfree = 0;
+          for (int j = 0; j < nu; ++j)
+            if (w.fixed[j] == 0.0) w.free_idx[w.nfree++] = j;
+          for (int g = 0; g < ng; ++g) w.d_count[g] = 0;
+          for (int a = 0; a < w.nfree; ++a) {
+            const int j = w.free_idx[a];
+            for (int g = 0; g < ng; ++g)
+              if (st.D(g, j) != 0.0) w.d_cols[g * nu + w.d_count[g]++] = j;
+          }
           for (int i = 0; i < nh; ++i) {
             double lo, up;
             detail::row_bounds(st, i, lo, up);
@@ -415,8 +426,7 @@ class RiccatiIpm {
             } else if (i >= nbu + nbx) {
               if constexpr (ng > 0) {
                 const int g = i - nbu - nbx;
-                drop = k == 0 || !w.has_C || st.C.row(g).cwiseAbs().maxCoeff() == 0.0;
-                for (int j = 0; j < nu && drop; ++j) drop = (st.D(g, j) == 0.0 || w.fixed[j] != 0.0);
+                drop = w.d_count[g] == 0 && (k == 0 || !w.has_C || st.C.row(g).cwiseAbs().maxCoeff() == 0.0);
                 if (drop) val = fixed_row_value(qp, st, w, g, k);
               }
             }
@@ -427,14 +437,6 @@ class RiccatiIpm {
               w.mask[i] = finite_lower(lo) ? 1.0 : 0.0;
               w.mask[nh + i] = finite_upper(up) ? 1.0 : 0.0;
             }
-          }
-          w.nfree = 0;
-          for (int j = 0; j < nu; ++j)
-            if (w.fixed[j] == 0.0) w.free_idx[w.nfree++] = j;
-          for (int g = 0; g < ng; ++g) {
-            w.d_count[g] = 0;
-            for (int j = 0; j < nu; ++j)
-              if (st.D(g, j) != 0.0 && w.fixed[j] == 0.0) w.d_cols[g * nu + w.d_count[g]++] = j;
           }
           num_sides_ += static_cast<int>(w.mask.sum());
         },
@@ -488,10 +490,10 @@ class RiccatiIpm {
         [&](int, const auto& st, const auto& w) {
           if (!same) return;
           using St = detail::Bare<decltype(st)>;
-          if constexpr (St::nx > 0) same = same && (st.Q.array() == w.Q_seen.array()).all();
+          if constexpr (St::nx > 0) same = same && same_values(st.Q, w.Q_seen);
           if constexpr (St::nu > 0) {
-            same = same && (st.R.array() == w.R_seen.array()).all();
-            if constexpr (St::nx > 0) same = same && (st.S.array() == w.S_seen.array()).all();
+            same = same && same_values(st.R, w.R_seen);
+            if constexpr (St::nx > 0) same = same && same_values(st.S, w.S_seen);
           }
         },
         qp.stages, work_);
@@ -500,8 +502,7 @@ class RiccatiIpm {
   // Whether every stage's fixed inputs are those remembered with the Hessian (its blocks declared unchanged).
   bool same_fixed() const noexcept {
     bool same = true;
-    for_each_stage([&](int, const auto& w) { same = same && (w.fixed.array() == w.fixed_seen.array()).all(); },
-                   work_);
+    for_each_stage([&](int, const auto& w) { same = same && same_values(w.fixed, w.fixed_seen); }, work_);
     return same;
   }
   void remember_hessian(const Problem& qp) noexcept {
@@ -821,8 +822,7 @@ class RiccatiIpm {
     for_each_step_reverse(
         [&](int, auto cur, auto nxt) {
           if (result == detail::CholResult::kIndefinite) return;
-          const auto& [st, w0] = cur;
-          auto& w = const_cast<detail::Bare<decltype(w0)>&>(w0);
+          const auto& [st, w] = cur;  // w: the tuple holds a non-const reference
           const auto& [stn, wn] = nxt;
           (void)stn;
           using St = detail::Bare<decltype(st)>;
@@ -959,8 +959,7 @@ class RiccatiIpm {
     }
     for_each_step_reverse(
         [&](int, auto cur, auto nxt) {
-          const auto& [st, w0] = cur;
-          auto& w = const_cast<detail::Bare<decltype(w0)>&>(w0);
+          const auto& [st, w] = cur;  // w: the tuple holds a non-const reference
           const auto& [stn, wn] = nxt;
           (void)stn;
           using St = detail::Bare<decltype(st)>;
@@ -990,10 +989,8 @@ class RiccatiIpm {
         qp.stages, work_);
     for_each_step(
         [&](int k, auto cur, auto nxt) {
-          const auto& [st, w0] = cur;
-          auto& w = const_cast<detail::Bare<decltype(w0)>&>(w0);
-          const auto& [stn, wn0] = nxt;
-          auto& wn = const_cast<detail::Bare<decltype(wn0)>&>(wn0);
+          const auto& [st, w] = cur;  // w: the tuple holds a non-const reference
+          const auto& [stn, wn] = nxt;
           (void)stn;
           if (k == 0) w.dx.setZero();
           const int nf = w.nfree;
