@@ -28,7 +28,7 @@ LABELS = {
     "warm_declared": "warm solve, `vectors_only()` declared",
     "cold_balance": "cold solve, balance",
     "warm_balance": "warm solve, balance",
-    "iteration": "one iteration (cold, max_iter k minus 1)",
+    "iteration": "one iteration (cold solves cut at max_iter k and 1; median of the rounds)",
 }
 
 
@@ -41,8 +41,12 @@ def build(cxx, include_root, out, has_change):
     subprocess.run(cmd, check=True)
 
 
-def run(binary, shared, reps, sol_dir):
-    out = subprocess.run([binary, shared, str(reps), sol_dir], check=True, capture_output=True, text=True).stdout
+CASES = ["cold", "warm", "warm_declared", "cold_balance", "warm_balance", "iteration"]
+
+
+def run(binary, shared, reps, sol_dir, case):
+    out = subprocess.run([binary, shared, str(reps), sol_dir, case], check=True, capture_output=True,
+                         text=True).stdout
     return {(r["case"], int(r["N"])): r for r in csv.DictReader(io.StringIO(out))}
 
 
@@ -92,13 +96,24 @@ def main():
         sols = {k: os.path.join(tmp, "sol_" + k) for k in bins}
         for d in sols.values():
             os.makedirs(d)
+        # Case by case, the builds alternated, so that a drift of the clock falls on both.
         best = {"old": {}, "new": {}}
+        iter_rounds = {"old": {}, "new": {}}  # per round: one iteration's cost, from the same process's two cuts
         for _ in range(a.rounds):
-            for k in ("old", "new"):
-                for key, r in run(bins[k], a.shared, a.reps, sols[k]).items():
-                    t = float(r["median_us"])
-                    if key not in best[k] or t < best[k][key][0]:
-                        best[k][key] = (t, int(r["iterations"]), int(r["status"]))
+            for case in CASES:
+                for k in ("old", "new"):
+                    rows_run = run(bins[k], a.shared, a.reps, sols[k], case)
+                    if case == "iteration":
+                        for n in (10, 20):
+                            (t1, i1), (tk, ik) = [(float(rows_run[(c, n)]["median_us"]),
+                                                   int(rows_run[(c, n)]["iterations"]))
+                                                  for c in ("cold_iter1", "cold_iterk")]
+                            iter_rounds[k].setdefault(n, []).append(((tk - t1) / max(ik - i1, 1), f"{i1}->{ik}"))
+                        continue
+                    for key, r in rows_run.items():
+                        t = float(r["median_us"])
+                        if key not in best[k] or t < best[k][key][0]:
+                            best[k][key] = (t, int(r["iterations"]), int(r["status"]))
         # The two builds' answers: largest difference relative to the largest entry, per complete case.
         agree = {}
         for name in sorted(os.listdir(sols["old"])):
@@ -113,13 +128,14 @@ def main():
             agree[name] = max(abs(p - q) for p, q in zip(x, y)) / scale
 
     def per_iteration(k, n):
-        t1, i1, _ = best[k][("cold_iter1", n)]
-        tk, ik, _ = best[k][("cold_iterk", n)]
-        return ((tk - t1) / (ik - i1), f"{i1}->{ik}") if ik > i1 else (float("nan"), f"{i1}->{ik}")
+        # The median over the rounds of each round's difference (a difference of two fastest medians taken from
+        # different rounds would mix two states of the clock).
+        vals = sorted(iter_rounds[k][n])
+        return vals[len(vals) // 2]
 
     rows, bad = [], []
     for n in (10, 20):
-        for case in ("cold", "warm", "warm_declared", "cold_balance", "warm_balance", "iteration"):
+        for case in CASES:
             if case == "iteration":
                 (to, io_), (tn, in_) = per_iteration("old", n), per_iteration("new", n)
                 diff = None
