@@ -182,8 +182,7 @@ class OnlineActiveSet {
 
   SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
     clock_.restart();
-    SolveInfo info;
-    info_ = &info;
+    info_ = SolveInfo{};
     iter_ = 0;
     zero_steps_ = 0;
     max_iter_ = settings_.max_iter > 0 ? settings_.max_iter : 5 * (n_ + neq_ + nin_);
@@ -388,7 +387,7 @@ class OnlineActiveSet {
       }
       R_.col(j).segment(j + 1, n_ - j - 1).setZero();
     }
-    if (info_) ++info_->factorizations;
+    ++info_.factorizations;
     return true;
   }
   // Whole-H convexity test, once per new H: Cholesky of H + delta I (delta = 1e-10 max(1, max |H_ii|)); a pivot
@@ -978,7 +977,7 @@ class OnlineActiveSet {
 
   // ---------------------------------------------------------------- output
   SolveInfo finish(const Problem& qp, Solution& sol, Status st, bool write) noexcept {
-    SolveInfo& info = *info_;
+    SolveInfo info = info_;
     info.iterations = iter_;
     if (write && st == Status::kSolved) {
       sol.x = x_;
@@ -1007,7 +1006,6 @@ class OnlineActiveSet {
     hot_ = st == Status::kSolved;  // the working set is the method's own, whatever the contract says below
     if (write) apply_contract(info, kkt_residual(qp, sol, kkt_ws_), kkt_tolerance());
     info.solve_time_s = clock_.elapsed();
-    info_ = nullptr;
     return info;
   }
 
@@ -1019,7 +1017,7 @@ class OnlineActiveSet {
   double eps_reg_ = 0.0, hnorm_ = 0.0, far_ = kInf, far_used_ = 0.0, pending_lam_ = 0.0;
   bool hot_ = false;
   Stopwatch clock_;
-  SolveInfo* info_ = nullptr;
+  SolveInfo info_;  // the solve in progress: its factorisation count (the other fields are set at the end)
 
   BigMat<NV, NV> H_, Q_, T_, R_, psd_;
   BigMat<NEQ, NV> A_;
