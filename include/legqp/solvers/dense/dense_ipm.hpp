@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "legqp/core/numeric.hpp"
 #include "legqp/core/solver.hpp"
@@ -160,7 +161,7 @@ class DenseIpm {
   void ipm_step_lengths(double& ap, double& ad) const noexcept { step_lengths(ap, ad); }
   double ipm_trial_mu(double ap, double ad) const noexcept { return trial_mu(ap, ad); }
   void ipm_store_corr() noexcept { corr_ = dt_.cwiseProduct(dlam_); }
-  Status ipm_infeasibility() noexcept { return certificate(*qp_); }
+  std::optional<Status> ipm_infeasibility() noexcept { return certificate(*qp_); }
   void ipm_update(double ap, double ad) noexcept {
     x_ += ap * dx_;
     y_ += ad * dy_;
@@ -549,7 +550,7 @@ class DenseIpm {
   //  primal: w = A'y + J'(lam_u - lam_l) ~ 0 on the free variables and b'y + up'lam_u - lo'lam_l - xfix'w < 0
   //          (for every feasible x the left side is >= x'w, so no feasible x exists);
   //  dual:   a direction d = x / |x| with H d ~ 0, A d ~ 0, J d inside the recession cone of the sides, g'd < 0.
-  Status certificate(const Problem& qp) noexcept {
+  std::optional<Status> certificate(const Problem& qp) noexcept {
     const double sj = scale_rows_, sb = scale_rhs_;
     double nd = neq_ > 0 ? y_.template lpNorm<Eigen::Infinity>() : 0.0;
     for (int i = 0; i < 2 * nh_; ++i) nd = std::max(nd, mask_[i] * lam_[i]);
@@ -572,20 +573,20 @@ class DenseIpm {
     double nx = 0.0;
     for (int j = 0; j < nv_; ++j)
       if (fixed_[j] == 0.0) nx = std::max(nx, std::abs(x_[j]));
-    if (!(nx > 1e6 * sb)) return Status::kSolved;
+    if (!(nx > 1e6 * sb)) return std::nullopt;
     for (int j = 0; j < nv_; ++j) tmp_[j] = fixed_[j] != 0.0 ? 0.0 : x_[j] / nx;
     const double eps = 1e-6;
-    if (!(qp.g.dot(tmp_) < -eps * (1.0 + qp.g.template lpNorm<Eigen::Infinity>()))) return Status::kSolved;
+    if (!(qp.g.dot(tmp_) < -eps * (1.0 + qp.g.template lpNorm<Eigen::Infinity>()))) return std::nullopt;
     gt_.noalias() = qp.H * tmp_;
-    if (gt_.template lpNorm<Eigen::Infinity>() > eps * (1.0 + qp.H.diagonal().cwiseAbs().maxCoeff())) return Status::kSolved;
+    if (gt_.template lpNorm<Eigen::Infinity>() > eps * (1.0 + qp.H.diagonal().cwiseAbs().maxCoeff())) return std::nullopt;
     if (neq_ > 0) {
       etmp_.noalias() = qp.A * tmp_;
-      if (etmp_.template lpNorm<Eigen::Infinity>() > eps * sj) return Status::kSolved;
+      if (etmp_.template lpNorm<Eigen::Infinity>() > eps * sj) return std::nullopt;
     }
     constraint_values(qp, tmp_);
     for (int i = 0; i < nh_; ++i) {
-      if (mask_[i] != 0.0 && v_[i] < -eps * sj) return Status::kSolved;
-      if (mask_[nh_ + i] != 0.0 && v_[i] > eps * sj) return Status::kSolved;
+      if (mask_[i] != 0.0 && v_[i] < -eps * sj) return std::nullopt;
+      if (mask_[nh_ + i] != 0.0 && v_[i] > eps * sj) return std::nullopt;
     }
     return Status::kDualInfeasible;
   }

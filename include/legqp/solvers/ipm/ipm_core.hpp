@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "legqp/core/status.hpp"
 #include "legqp/core/storage.hpp"
@@ -192,11 +193,10 @@ Status mehrotra_loop(E& e, const IpmSettings& s, const Stopwatch& clock, SolveIn
       break;
     }
     // Optional certificate check (a solver that supplies `ipm_infeasibility()`): kPrimalInfeasible or
-    // kDualInfeasible once the diverging iterate is a certificate, kSolved (= keep going) otherwise.
+    // kDualInfeasible once the diverging iterate is a certificate, nothing otherwise.
     if constexpr (requires { e.ipm_infeasibility(); }) {
-      const Status inf = e.ipm_infeasibility();
-      if (inf != Status::kSolved) {
-        st = inf;
+      if (const std::optional<Status> inf = e.ipm_infeasibility()) {
+        st = *inf;
         break;
       }
     }

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 
 #include "legqp/core/products.hpp"
 #include "legqp/core/numeric.hpp"
@@ -366,7 +367,7 @@ class RiccatiIpm {
   void ipm_step_lengths(double& ap, double& ad) noexcept { step_lengths(ap, ad); }
   double ipm_trial_mu(double ap, double ad) noexcept { return trial_mu(ap, ad); }
   void ipm_store_corr() noexcept { store_corr(); }
-  Status ipm_infeasibility() noexcept { return certificate(*qp_); }
+  std::optional<Status> ipm_infeasibility() noexcept { return certificate(*qp_); }
   void ipm_update(double ap, double ad) noexcept {
     apply_primal_step(ap);
     apply_dual_step(ad);
@@ -1090,7 +1091,7 @@ class RiccatiIpm {
   //  dual:   a direction d = (u, x) / |(u, x)| of the free variables with H d ~ 0, the dynamics homogeneous in d,
   //          J d inside the recession cone of the finite sides and r'u + q'x < 0 along it: the cost is unbounded.
   // The stage workspaces' step vectors (du, dx, dpi) serve as scratch: the next Newton solve overwrites them.
-  Status certificate(const Problem& qp) noexcept {
+  std::optional<Status> certificate(const Problem& qp) noexcept {
     // The size of the iterate first: the data scales are read only when it diverges (every iteration calls this).
     double nd = 0.0, nz = 0.0;
     for_each_stage(
@@ -1104,7 +1105,7 @@ class RiccatiIpm {
         },
         work_);
     // Both tests below need nd > 1e6 or nz > 1e6 sb with sb >= 1.
-    if (!(nd > 1e6) && !(nz > 1e6)) return Status::kSolved;
+    if (!(nd > 1e6) && !(nz > 1e6)) return std::nullopt;
     double sj = 1.0, sb = 1.0, sg = 1.0;
     for_each_stage(
         [&](int, const auto& st, auto& w) {
@@ -1127,7 +1128,7 @@ class RiccatiIpm {
         qp.stages, work_);
     if (nd > 1e6 && primal_certificate(qp, nd, sj, sb)) return Status::kPrimalInfeasible;
     if (nz > 1e6 * sb && dual_certificate(qp, nz, sj, sg)) return Status::kDualInfeasible;
-    return Status::kSolved;
+    return std::nullopt;
   }
 
   // x_0 is data (qp.x0), not a variable, when the first stage has states.
