@@ -50,7 +50,7 @@ void check_partial(const Reference<N>& ref) {
   auto cond = std::make_unique<Cond>();
   auto cqp = std::make_unique<typename Cond::Target>();
   cond->condense(*ref.qp, *cqp);
-  EXPECT_EQ(legqp::validate(*cqp), legqp::Status::kSolved);
+  EXPECT_EQ(legqp::validate(*cqp), legqp::DataCheck::kValid);
   // HPIPM's optimum, restricted to the condensed variables, is the condensed optimum.
   auto csol = std::make_unique<typename Cond::TargetSolution>();
   legqp::test::from_dyn(legqp::test::restrict_partial(legqp::test::to_dyn(*ref.sol), legqp::test::block_lengths(N, Np)),
@@ -77,7 +77,7 @@ void check_dense(const Reference<N>& ref) {
   auto cond = std::make_unique<Full>();
   auto dqp = std::make_unique<typename Full::Target>();
   cond->condense(*ref.qp, *dqp);
-  EXPECT_EQ(legqp::validate(*dqp), legqp::Status::kSolved);
+  EXPECT_EQ(legqp::validate(*dqp), legqp::DataCheck::kValid);
   auto dsol = std::make_unique<typename Full::TargetSolution>();
   legqp::test::restrict_dense(legqp::test::to_dyn(*ref.qp), legqp::test::to_dyn(*ref.sol), *dsol);
   EXPECT_LT(legqp::kkt_residual(*dqp, *dsol).max(), 1e-8);

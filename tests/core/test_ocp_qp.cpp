@@ -21,7 +21,7 @@ void check_reference(const std::string& file, double obj_expected) {
   auto sol = std::make_unique<legqp::OcpSolution<L>>();
   ASSERT_TRUE(legqp::io::load_ocp_qp(doc, *qp, err)) << err;
   ASSERT_TRUE(legqp::io::load_ocp_solution(doc, "reference_balance_tight", *sol, err)) << err;
-  EXPECT_EQ(legqp::validate(*qp), legqp::Status::kSolved);
+  EXPECT_EQ(legqp::validate(*qp), legqp::DataCheck::kValid);
   const double f = legqp::objective(*qp, *sol);
   EXPECT_NEAR(f, obj_expected, 1e-8 * std::abs(obj_expected));
   const auto res = legqp::kkt_residual(*qp, *sol);
@@ -54,13 +54,19 @@ TEST(OcpQpValidate, FlagsNanAndCrossedBounds) {
   using L = legqp::UniformOcpLayout<3, 2, 2, 1, 1, 1>;
   legqp::OcpQp<L> qp;
   for_each_stage([](int, auto& st) { st.R.setIdentity(); st.Q.setIdentity(); }, qp.stages);
-  EXPECT_EQ(legqp::validate(qp), legqp::Status::kSolved);
+  EXPECT_EQ(legqp::validate(qp), legqp::DataCheck::kValid);
   qp.stage<1>().A(0, 0) = std::nan("");
-  EXPECT_EQ(legqp::validate(qp), legqp::Status::kInvalidInput);
+  EXPECT_EQ(legqp::validate(qp), legqp::DataCheck::kNotFinite);
+  // Declared unchanged, the matrices are not read again.
+  EXPECT_EQ(legqp::validate(qp, legqp::ProblemChange::vectors_only()), legqp::DataCheck::kValid);
   qp.stage<1>().A(0, 0) = 0.0;
   qp.stage<2>().lbu[0] = 1.0;
   qp.stage<2>().ubu[0] = 0.0;
-  EXPECT_EQ(legqp::validate(qp), legqp::Status::kInvalidInput);
+  EXPECT_EQ(legqp::validate(qp), legqp::DataCheck::kBadBounds);
+  qp.stage<2>().ubu[0] = 2.0;
+  qp.stage<2>().idxbu[0] = 7;
+  EXPECT_EQ(legqp::validate(qp), legqp::DataCheck::kBadIndex);
+  EXPECT_EQ(legqp::to_string(legqp::validate(qp)), "bad_index");
 }
 
 TEST(OcpLayout, SizesAndStageOrder) {
@@ -90,7 +96,7 @@ TEST(DenseReader, ReadsHs21AndSplitsRows) {
   EXPECT_DOUBLE_EQ(f.qp.H(1, 1), 2.0);
   EXPECT_TRUE(std::isinf(f.qp.ug[0]));
   EXPECT_DOUBLE_EQ(f.constant, -100.0);
-  EXPECT_EQ(legqp::validate(f.qp), legqp::Status::kSolved);
+  EXPECT_EQ(legqp::validate(f.qp), legqp::DataCheck::kValid);
   // The published optimum x* = (2, 0) gives the published objective with r added.
   Eigen::Vector2d x(2.0, 0.0);
   EXPECT_NEAR(legqp::objective(f.qp, x) + f.constant, f.objective, 1e-9);
@@ -102,7 +108,7 @@ TEST(DenseReader, ReadsEveryMarosFileAndTheCondensedMpc) {
     std::string err;
     EXPECT_TRUE(legqp::io::read_dense_file(legqp::test::shared_path(std::string("data/maros/") + name + ".txt"), f, err))
         << name << ": " << err;
-    EXPECT_EQ(legqp::validate(f.qp), legqp::Status::kSolved) << name;
+    EXPECT_EQ(legqp::validate(f.qp), legqp::DataCheck::kValid) << name;
   }
   legqp::io::DenseFile f;
   std::string err;

@@ -430,7 +430,7 @@ TEST(DasGiScaling, BadlyScaledProblemsAreSolvedInTheirUnits) {
 
 // Caller mistakes (tests/support/wrong_sizes.hpp), and validate() of an empty problem is defined.
 TEST(DasGiBadInput, WrongSizesAreInvalidInput) {
-  EXPECT_EQ(legqp::validate(DynQp(0, 0, 0)), Status::kSolved);
+  EXPECT_EQ(legqp::validate(DynQp(0, 0, 0)), legqp::DataCheck::kValid);
   legqp::test::expect_wrong_sizes_refused<Das>();
   legqp::test::expect_wrong_sizes_refused<Gi>();
 }

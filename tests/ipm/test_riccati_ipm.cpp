@@ -104,7 +104,7 @@ void random_suite(bool fix_inputs, unsigned seed) {
     SCOPED_TRACE(trial);
     auto qp = std::make_unique<OcpQp<L>>();
     make_random(*qp, rng, fix_inputs);
-    ASSERT_EQ(legqp::validate(*qp), Status::kSolved);
+    ASSERT_EQ(legqp::validate(*qp), legqp::DataCheck::kValid);
     for (IpmMode m : {IpmMode::kSpeed, IpmMode::kBalance, IpmMode::kRobust}) {
       // Random QPs with many active constraints take 8-16 iterations: HPIPM's 15 of speed is too tight here.
       IpmSettings s = IpmSettings::for_mode(m);

@@ -111,7 +111,7 @@ void check_against_file(const std::string& rel) {
   auto qp_all = std::make_unique<typename Builder::Problem>();
   builder.build(in, *qp);
   builder.build(all_stance, *qp_all);
-  ASSERT_EQ(legqp::validate(*qp), legqp::Status::kSolved);
+  ASSERT_EQ(legqp::validate(*qp), legqp::DataCheck::kValid);
 
   Mat<13, 13> T = Mat<13, 13>::Identity();
   T(12, 12) = -1.0;

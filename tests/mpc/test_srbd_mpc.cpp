@@ -339,13 +339,13 @@ TEST_F(SrbdMpc, MatricesThenVectorsEqualsAFullBuild) {
 
 TEST_F(SrbdMpc, BuiltProblemIsValidAndNanInputIsCaught) {
   builder.build(in, *qp);
-  EXPECT_EQ(legqp::validate(*qp), legqp::Status::kSolved);
+  EXPECT_EQ(legqp::validate(*qp), legqp::DataCheck::kValid);
   static_assert(Qp::nx0 == 13 && Builder::layout::num_variables == 12 * kN + 13 * kN);
   static_assert(Builder::layout::num_dynamics == 13 * kN && Builder::layout::total_ng == 16 * kN);
   in.p_foot[4][1].x() = std::nan("");
   in.contact[4][1] = true;
   builder.build(in, *qp);
-  EXPECT_EQ(legqp::validate(*qp), legqp::Status::kInvalidInput);
+  EXPECT_EQ(legqp::validate(*qp), legqp::DataCheck::kNotFinite);
 }
 
 TEST_F(SrbdMpc, GravityStateIsTheModelConstant) {
@@ -415,7 +415,7 @@ TEST(SrbdMpcShortHorizon, OneStepHorizonBuildsAValidProblem) {
   in.p_foot[0] = in10.p_foot[0];
   auto qp = std::make_unique<B1::Problem>();
   b.build(in, *qp);
-  EXPECT_EQ(legqp::validate(*qp), legqp::Status::kSolved);
+  EXPECT_EQ(legqp::validate(*qp), legqp::DataCheck::kValid);
   EXPECT_EQ(qp->stage<0>().A, b.dynamics_A(in.yaw));
   EXPECT_EQ(qp->stage<0>().B, b.dynamics_B(in, 0));
   EXPECT_EQ(qp->stage<1>().q, (-b.q_diagonal().cwiseProduct(in.xref[1])).eval());

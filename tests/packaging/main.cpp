@@ -21,7 +21,7 @@ bool dense_case() {
   legqp::DenseSolution<2, 1, 0> sol;
   sol.x << 0.5, 0.5;
   sol.y << 0.5;
-  bool ok = check(legqp::validate(qp) == legqp::Status::kSolved, "dense validate");
+  bool ok = check(legqp::validate(qp) == legqp::DataCheck::kValid, "dense validate");
   ok &= check(legqp::kkt_residual(qp, sol).max() < 1e-14, "dense optimum residual");
   sol.x[0] += 1e-3;
   ok &= check(legqp::kkt_residual(qp, sol).max() > 1e-4, "dense perturbed residual");
@@ -50,7 +50,7 @@ bool ocp_case() {
   z0.pi = s1.q;
   z0.u = -s0.B.transpose() * s1.q;
   z1.x = s0.A * z0.x + s0.B * z0.u + s0.b;
-  bool ok = check(legqp::validate(qp) == legqp::Status::kSolved, "ocp validate");
+  bool ok = check(legqp::validate(qp) == legqp::DataCheck::kValid, "ocp validate");
   ok &= check(legqp::kkt_residual(qp, sol).max() < 1e-14, "ocp optimum residual");
   z0.u[0] += 1e-3;
   ok &= check(legqp::kkt_residual(qp, sol).max() > 1e-5, "ocp perturbed residual");

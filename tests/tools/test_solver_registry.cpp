@@ -98,7 +98,7 @@ TEST(ToolsProblemInstance, LoadsReferenceFilesIntoTheirHorizon) {
   EXPECT_FALSE(p.is_dense());
   EXPECT_EQ(p.name, "qp_N10");
   ASSERT_TRUE((std::holds_alternative<std::shared_ptr<const tools::FileOcpQp<10>>>(p.data)));
-  EXPECT_EQ(legqp::validate(*std::get<std::shared_ptr<const tools::FileOcpQp<10>>>(p.data)), Status::kSolved);
+  EXPECT_EQ(legqp::validate(*std::get<std::shared_ptr<const tools::FileOcpQp<10>>>(p.data)), legqp::DataCheck::kValid);
 
   tools::ProblemInstance d;
   std::string err;

@@ -44,6 +44,30 @@ constexpr std::string_view to_string(Status s) noexcept {
   return "unknown";
 }
 
+/// \brief What `validate` found in a problem's data: valid, or the first kind of defect. A solver answers every
+/// defect with `Status::kInvalidInput`; the kind says which check failed.
+enum class DataCheck : std::uint8_t {
+  kValid = 0,
+  kNotFinite,     ///< NaN or Inf in a matrix, a gradient, an offset or x0
+  kBadBounds,     ///< a NaN bound, lower > upper, or +inf as a lower / -inf as an upper bound
+  kBadIndex,      ///< a box index outside its stage's inputs or states
+  kNotSymmetric,  ///< a Hessian that is not symmetric to 1e-9 relative
+  kBadShape,      ///< a matrix whose size does not match the problem's
+};
+
+/// \brief Short, stable name of a data check's outcome.
+constexpr std::string_view to_string(DataCheck c) noexcept {
+  switch (c) {
+    case DataCheck::kValid: return "valid";
+    case DataCheck::kNotFinite: return "not_finite";
+    case DataCheck::kBadBounds: return "bad_bounds";
+    case DataCheck::kBadIndex: return "bad_index";
+    case DataCheck::kNotSymmetric: return "not_symmetric";
+    case DataCheck::kBadShape: return "bad_shape";
+  }
+  return "unknown";
+}
+
 /// \brief What a solve reports besides its solution: status, effort and the solver's own residuals.
 ///
 /// `res_*` are `legqp::kkt_residual` of the returned point in the problem the solver was given (unscaled, even where

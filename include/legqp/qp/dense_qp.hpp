@@ -99,22 +99,26 @@ bool sizes_match(const DenseQp<NV, NEQ, NIN>& qp, const DenseSolution<NV, NEQ, N
          sol.lam_lg.size() == nin && sol.lam_ug.size() == nin && sol.lam_lb.size() == n && sol.lam_ub.size() == n;
 }
 
-/// Checks a dense QP's data: finite H, g, A, b, C; ordered, NaN-free bounds; H symmetric to 1e-9 relative.
+/// \brief Checks a dense QP's data: finite H, g, A, b, C; ordered, NaN-free bounds; H square and symmetric to 1e-9
+/// relative. Returns the first kind of defect found, `DataCheck::kValid` when there is none. With a `ProblemChange`,
+/// the matrices declared unchanged are not read again (they passed an earlier solve's check).
 template <int NV, int NEQ, int NIN>
-Status validate(const DenseQp<NV, NEQ, NIN>& qp) noexcept {
-  if (!all_finite(qp.H) || !all_finite(qp.g) || !all_finite(qp.A) || !all_finite(qp.b) || !all_finite(qp.C))
-    return Status::kInvalidInput;
-  if (!bounds_ordered(qp.lg, qp.ug) || !bounds_ordered(qp.lb, qp.ub)) return Status::kInvalidInput;
+DataCheck validate(const DenseQp<NV, NEQ, NIN>& qp, ProblemChange change = ProblemChange::everything()) noexcept {
+  if (!all_finite(qp.g) || !all_finite(qp.b)) return DataCheck::kNotFinite;
+  if (change.hessian && !all_finite(qp.H)) return DataCheck::kNotFinite;
+  if (change.matrices && (!all_finite(qp.A) || !all_finite(qp.C))) return DataCheck::kNotFinite;
+  if (!bounds_ordered(qp.lg, qp.ug) || !bounds_ordered(qp.lb, qp.ub)) return DataCheck::kBadBounds;
   for (int i = 0; i < qp.nin(); ++i)
-    if (qp.lg[i] >= kInfBound || qp.ug[i] <= -kInfBound) return Status::kInvalidInput;
+    if (qp.lg[i] >= kInfBound || qp.ug[i] <= -kInfBound) return DataCheck::kBadBounds;
   for (int i = 0; i < qp.nv(); ++i)
-    if (qp.lb[i] >= kInfBound || qp.ub[i] <= -kInfBound) return Status::kInvalidInput;
-  if (qp.H.rows() != qp.nv() || qp.H.cols() != qp.nv()) return Status::kInvalidInput;
+    if (qp.lb[i] >= kInfBound || qp.ub[i] <= -kInfBound) return DataCheck::kBadBounds;
+  if (!change.hessian) return DataCheck::kValid;
+  if (qp.H.rows() != qp.nv() || qp.H.cols() != qp.nv()) return DataCheck::kBadShape;
   const double scale = 1.0 + (qp.nv() > 0 ? qp.H.cwiseAbs().maxCoeff() : 0.0);  // maxCoeff of an empty H asserts
   for (int j = 0; j < qp.nv(); ++j)
     for (int i = 0; i < j; ++i)
-      if (std::abs(qp.H(i, j) - qp.H(j, i)) > 1e-9 * scale) return Status::kInvalidInput;
-  return Status::kSolved;
+      if (std::abs(qp.H(i, j) - qp.H(j, i)) > 1e-9 * scale) return DataCheck::kNotSymmetric;
+  return DataCheck::kValid;
 }
 
 /// \brief Scratch vectors of `kkt_residual` for a dense QP, sized once, so that solvers can judge their own result

@@ -144,33 +144,43 @@ double objective(const OcpQp<Layout>& qp, const OcpSolution<Layout>& sol) noexce
 
 /// \brief Checks the data of an OCP QP: finite matrices and gradients, ordered bounds without NaN, indices in range.
 ///
-/// Returns `kInvalidInput` on any violation, `kSolved` otherwise (meaning "valid"). Convexity is the
-/// solver's to check (it has the factorisation at hand). With a `ProblemChange`, only the vectors and the parts
-/// declared changed are checked (the rest passed the check of an earlier solve).
+/// Returns the first kind of defect found, `DataCheck::kValid` when there is none. Convexity is the solver's to
+/// check (it has the factorisation at hand). With a `ProblemChange`, only the vectors and the parts declared
+/// changed are checked (the rest passed the check of an earlier solve).
 template <class Layout>
-Status validate(const OcpQp<Layout>& qp, ProblemChange change = ProblemChange::everything()) noexcept {
-  bool ok = legqp::all_finite(qp.x0);
+DataCheck validate(const OcpQp<Layout>& qp, ProblemChange change = ProblemChange::everything()) noexcept {
+  DataCheck found = legqp::all_finite(qp.x0) ? DataCheck::kValid : DataCheck::kNotFinite;
+  const auto fail = [&](DataCheck c) {
+    if (found == DataCheck::kValid) found = c;
+  };
   for_each_stage(
       [&](int, const auto& st) {
         using St = std::remove_cv_t<std::remove_reference_t<decltype(st)>>;
-        ok = ok && legqp::all_finite(st.b) && legqp::all_finite(st.q) && legqp::all_finite(st.r);
-        if (change.hessian) ok = ok && legqp::all_finite(st.Q) && legqp::all_finite(st.S) && legqp::all_finite(st.R);
-        if (change.matrices)
-          ok = ok && legqp::all_finite(st.A) && legqp::all_finite(st.B) && legqp::all_finite(st.C) &&
-               legqp::all_finite(st.D);
+        if (found != DataCheck::kValid) return;
+        if (!legqp::all_finite(st.b) || !legqp::all_finite(st.q) || !legqp::all_finite(st.r))
+          fail(DataCheck::kNotFinite);
+        if (change.hessian && (!legqp::all_finite(st.Q) || !legqp::all_finite(st.S) || !legqp::all_finite(st.R)))
+          fail(DataCheck::kNotFinite);
+        if (change.matrices && (!legqp::all_finite(st.A) || !legqp::all_finite(st.B) || !legqp::all_finite(st.C) ||
+                                !legqp::all_finite(st.D)))
+          fail(DataCheck::kNotFinite);
         if (!change.bounds) return;
-        ok = ok && bounds_ordered(st.lbu, st.ubu) && bounds_ordered(st.lbx, st.ubx) && bounds_ordered(st.lg, st.ug);
+        if (!bounds_ordered(st.lbu, st.ubu) || !bounds_ordered(st.lbx, st.ubx) || !bounds_ordered(st.lg, st.ug))
+          fail(DataCheck::kBadBounds);
         // A bound of +inf below or -inf above is contradictory data, not an absent side.
         for (int i = 0; i < St::nbu; ++i) {
-          ok = ok && st.idxbu[i] >= 0 && st.idxbu[i] < St::nu && st.lbu[i] < kInfBound && st.ubu[i] > -kInfBound;
+          if (st.idxbu[i] < 0 || st.idxbu[i] >= St::nu) fail(DataCheck::kBadIndex);
+          if (!(st.lbu[i] < kInfBound && st.ubu[i] > -kInfBound)) fail(DataCheck::kBadBounds);
         }
         for (int i = 0; i < St::nbx; ++i) {
-          ok = ok && st.idxbx[i] >= 0 && st.idxbx[i] < St::nx && st.lbx[i] < kInfBound && st.ubx[i] > -kInfBound;
+          if (st.idxbx[i] < 0 || st.idxbx[i] >= St::nx) fail(DataCheck::kBadIndex);
+          if (!(st.lbx[i] < kInfBound && st.ubx[i] > -kInfBound)) fail(DataCheck::kBadBounds);
         }
-        for (int i = 0; i < St::ng; ++i) ok = ok && st.lg[i] < kInfBound && st.ug[i] > -kInfBound;
+        for (int i = 0; i < St::ng; ++i)
+          if (!(st.lg[i] < kInfBound && st.ug[i] > -kInfBound)) fail(DataCheck::kBadBounds);
       },
       qp.stages);
-  return ok ? Status::kSolved : Status::kInvalidInput;
+  return found;
 }
 
 }  // namespace legqp

@@ -86,8 +86,10 @@ class DenseIpm {
       info.solve_time_s = clock.elapsed();
       return info;
     }
-    info.status = validate(qp);
-    if (info.status != Status::kSolved) return finish_invalid(sol, info, clock);
+    if (validate(qp) != DataCheck::kValid) {
+      info.status = Status::kInvalidInput;
+      return finish_invalid(sol, info, clock);
+    }
     // The iteration runs on `work` (the equilibrated copy, or qp itself) and its point `wsol`.
     scaled_ = equil_.equilibrate_if_needed(qp, settings_.scaling_rounds, settings_.scaling_spread);
     const Problem& work = scaled_ ? equil_.scaled() : qp;

@@ -229,7 +229,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
 
   friend struct detail::admm::Driver;
 
-  bool inputs_ok(const Problem& qp, const Solution&) const noexcept { return validate(qp) == Status::kSolved; }
+  bool inputs_ok(const Problem& qp, const Solution&) const noexcept { return validate(qp) == DataCheck::kValid; }
   double objective_of(const Problem& qp, const Solution& sol) const noexcept { return objective(qp, sol); }
   KktResidual kkt_of(const Problem& qp, const Solution& sol) const noexcept { return kkt_residual(qp, sol); }
 

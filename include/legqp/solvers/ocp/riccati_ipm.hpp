@@ -266,8 +266,10 @@ class RiccatiIpm {
     // What an earlier solve checked and analysed stands only when that solve got past both.
     if (!data_known_) change = ProblemChange::everything();
     data_known_ = false;
-    info.status = validate(qp, change);
-    if (info.status != Status::kSolved) return finish_invalid(qp, sol, info, clock);
+    if (validate(qp, change) != DataCheck::kValid) {
+      info.status = Status::kInvalidInput;
+      return finish_invalid(qp, sol, info, clock);
+    }
     if (change.hessian) find_zero_cross_terms(qp);
     if (change.matrices || change.bounds ? !analyse(qp) : !dropped_rows_feasible(qp)) {
       info.status = Status::kPrimalInfeasible;

@@ -55,8 +55,10 @@ class DasDriver {
       info.status = Status::kInvalidInput;
       return finish(info, sw);
     }
-    info.status = Reduced::check(qp, reuse);
-    if (info.status != Status::kSolved) return finish(info, sw);
+    if (Reduced::check(qp, reuse) != DataCheck::kValid) {
+      info.status = Status::kInvalidInput;
+      return finish(info, sw);
+    }
     // The method runs on `work` and its point `wsol`: the equilibrated copy when the data are badly scaled. With
     // the matrices declared unchanged the factors (and so the factorisation) of the last solve are kept.
     bool keep_factors = reuse;

@@ -154,15 +154,8 @@ class DasReducedQp {
 
   /// \brief validate(qp), or with `vectors_only` (matrices promised unchanged and validated before) only g, b and
   /// the bounds: the O(n^2 + m n) matrix scan would dominate a hot-started solve.
-  [[nodiscard]] static Status check(const Qp& qp, bool vectors_only) noexcept {
-    if (!vectors_only) return validate(qp);
-    if (!all_finite(qp.g) || !all_finite(qp.b) || !bounds_ordered(qp.lg, qp.ug) || !bounds_ordered(qp.lb, qp.ub))
-      return Status::kInvalidInput;
-    for (int i = 0; i < qp.nin(); ++i)
-      if (qp.lg[i] >= kInfBound || qp.ug[i] <= -kInfBound) return Status::kInvalidInput;
-    for (int i = 0; i < qp.nv(); ++i)
-      if (qp.lb[i] >= kInfBound || qp.ub[i] <= -kInfBound) return Status::kInvalidInput;
-    return Status::kSolved;
+  [[nodiscard]] static DataCheck check(const Qp& qp, bool vectors_only) noexcept {
+    return validate(qp, vectors_only ? ProblemChange::vectors_only() : ProblemChange::everything());
   }
 
   [[nodiscard]] int nv() const noexcept { return nv_; }

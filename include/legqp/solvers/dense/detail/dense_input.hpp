@@ -12,7 +12,7 @@ namespace legqp::detail {
 template <int NV, int NEQ, int NIN>
 bool dense_input_ok(const DenseQp<NV, NEQ, NIN>& qp, const DenseSolution<NV, NEQ, NIN>& sol, int n, int neq,
                     int nin) noexcept {
-  return sizes_match(qp, sol, n, neq, nin) && validate(qp) == Status::kSolved;
+  return sizes_match(qp, sol, n, neq, nin) && validate(qp) == DataCheck::kValid;
 }
 
 }  // namespace legqp::detail
