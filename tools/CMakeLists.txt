@@ -24,8 +24,9 @@ legqp_target_warnings(legqp-solve)
 # legqp-walk: the closed loop (locomotion controller + MuJoCo plant). Each MPC configuration (walk_mpc_*.cpp) and
 # each WBC configuration (walk_wbc.cpp) is compiled once and paired at run time, so the build adds over the MPC
 # and WBC choices. LEGQP_WALK_SET says which: `test` (CI: RiccatiIpm at Np = N, Goldfarb-Idnani at Np = 0 and in
-# both WBC forms), `paper` (scripts/bench's default sweep: every solver, at Np = N and Np = 0 only) or `full`
-# (every solver at every level of the registry's Np subset).
+# both WBC forms), `paper` (scripts/bench's default sweep: every MPC solver at Np = N and Np = 0 only,
+# Goldfarb-Idnani in the WBC, which is all that sweep runs) or `full` (every solver at every level of the
+# registry's Np subset, every dense solver in both WBC forms).
 set(LEGQP_WALK_SET "full" CACHE STRING "legqp-walk's compiled configurations: test, paper or full")
 set_property(CACHE LEGQP_WALK_SET PROPERTY STRINGS test paper full)
 if(NOT LEGQP_WALK_SET MATCHES "^(test|paper|full)$")
@@ -38,8 +39,10 @@ else()
 endif()
 if(LEGQP_WALK_SET STREQUAL "full")
   set(legqp_walk_all_levels 1)
+  set(legqp_walk_all_wbc 1)
 else()
   set(legqp_walk_all_levels 0)
+  set(legqp_walk_all_wbc 0)
 endif()
 if(TARGET legqp_sim)
   add_library(legqp_walk_models STATIC walk/walk_mpc_ocp.cpp walk/walk_mpc_dense_n10.cpp walk/walk_mpc_dense_n20.cpp
@@ -48,7 +51,8 @@ if(TARGET legqp_sim)
   target_link_libraries(legqp_walk_models PUBLIC legqp_tools_io)
   target_compile_definitions(legqp_walk_models PUBLIC LEGQP_EVERY_NP=$<BOOL:${LEGQP_EVERY_NP}>
                              LEGQP_WALK_ALL_SOLVERS=${legqp_walk_all_solvers}
-                             LEGQP_WALK_ALL_LEVELS=${legqp_walk_all_levels})
+                             LEGQP_WALK_ALL_LEVELS=${legqp_walk_all_levels}
+                             LEGQP_WALK_ALL_WBC=${legqp_walk_all_wbc})
   legqp_target_warnings(legqp_walk_models)
 
   add_executable(legqp-walk walk/legqp_walk.cpp)

@@ -181,7 +181,9 @@ int run(const Args& a, const Scenario& sc) {
          std::to_string(a.np) + (kAllLevels ? "" : " (configure with -DLEGQP_WALK_SET=full for the registry's subset)"));
   }
   const WbcEntry* we = find_wbc(a.wbc, a.wbc_solver);
-  if (!we) fail("no WBC solver '" + a.wbc_solver + "' for the " + a.wbc + " form (--list shows them)");
+  if (!we)
+    fail("no WBC solver '" + a.wbc_solver + "' for the " + a.wbc + " form (--list shows them" +
+         (kAllWbc ? ")" : "; configure with -DLEGQP_WALK_SET=full for every dense solver in the WBC)"));
   const Gait* gait = find_gait(sc.gait);
   if (!gait) fail("unknown gait '" + sc.gait + "'");
 

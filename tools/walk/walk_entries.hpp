@@ -8,10 +8,14 @@
 #include "compiled_np.hpp"
 #include "walk_models.hpp"
 
-// What the build compiles (CMake option LEGQP_WALK_SET): every solver family (`paper`, `full`) or RiccatiIpm and
-// Goldfarb-Idnani only (`test`); every level of the registry's Np subset (`full`) or Np = N and 0 only.
+// What the build compiles (CMake option LEGQP_WALK_SET): every solver family in the MPC (`paper`, `full`) or
+// RiccatiIpm and Goldfarb-Idnani only (`test`); every level of the registry's Np subset (`full`) or Np = N and 0
+// only; every dense solver in the WBC (`full`) or Goldfarb-Idnani only (`test`, `paper`: the default sweep's WBC).
 #ifndef LEGQP_WALK_ALL_SOLVERS
 #define LEGQP_WALK_ALL_SOLVERS 1
+#endif
+#ifndef LEGQP_WALK_ALL_WBC
+#define LEGQP_WALK_ALL_WBC 1
 #endif
 #ifndef LEGQP_WALK_ALL_LEVELS
 #define LEGQP_WALK_ALL_LEVELS 1
@@ -24,6 +28,8 @@ namespace legqp::tools::walk {
 inline constexpr bool kAllLevels = LEGQP_WALK_ALL_LEVELS != 0;
 /// Whether every solver family is compiled, or RiccatiIpm and Goldfarb-Idnani only (the `test` set).
 inline constexpr bool kAllSolvers = LEGQP_WALK_ALL_SOLVERS != 0;
+/// Whether the WBC has every dense solver, or Goldfarb-Idnani only (the `test` and `paper` sets).
+inline constexpr bool kAllWbc = LEGQP_WALK_ALL_WBC != 0;
 
 /// Adds `Solver` at Np = K for every K of the list, under the names `names` with their settings.
 template <template <class> class Solver, int N, class Settings, int... Ks>

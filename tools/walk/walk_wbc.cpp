@@ -1,8 +1,8 @@
-// WBC entries: both TSID forms with every dense solver (Goldfarb-Idnani only in the `test` set), each compiled
-// once for legqp-walk.
+// WBC entries: both TSID forms with every dense solver (Goldfarb-Idnani only in the `test` and `paper` sets), each
+// compiled once for legqp-walk.
 #include "legqp/solvers/dense/goldfarb_idnani.hpp"
 #include "walk_entries.hpp"
-#if LEGQP_WALK_ALL_SOLVERS  // the `test` set compiles Goldfarb-Idnani only
+#if LEGQP_WALK_ALL_WBC  // the `test` and `paper` sets compile Goldfarb-Idnani only
 #include "legqp/solvers/dense/dense_admm.hpp"
 #include "legqp/solvers/dense/dense_ipm.hpp"
 #include "legqp/solvers/dense/dual_active_set.hpp"
@@ -33,7 +33,7 @@ void add_form(std::vector<WbcEntry>& out, const char* form) {
   // Warm starts as ARC-OPT used them (facts §4): eiquadprog always cold; the others warm while the contact
   // set is unchanged.
   add<Form, GoldfarbIdnani>(out, form, "goldfarb-idnani", GoldfarbIdnaniSettings{}, false);
-#if LEGQP_WALK_ALL_SOLVERS
+#if LEGQP_WALK_ALL_WBC
   add<Form, DualActiveSet>(out, form, "dual-active-set", DualActiveSetSettings{}, true);
   add<Form, OnlineActiveSet>(out, form, "online-active-set:mpc", OnlineActiveSetSettings::mpc(), true);
   add<Form, ProxAlm>(out, form, "prox-alm", ProxAlmSettings{}, true);
