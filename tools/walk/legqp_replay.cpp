@@ -43,8 +43,7 @@ problems, and the largest difference of the first forces from the recorded ones.
 )";
 
 [[noreturn]] void fail(const std::string& msg, int code = 2) {
-  std::cerr << "legqp-replay: " << msg << "\n";
-  std::exit(code);
+  legqp::tools::exit_with_message("legqp-replay", msg, code);
 }
 
 struct Args {

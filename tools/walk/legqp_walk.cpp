@@ -50,8 +50,7 @@ Runs the scenario in closed loop (MuJoCo Go2 at 1 kHz, WBC at 500 Hz, MPC at 100
 )";
 
 [[noreturn]] void fail(const std::string& msg, int code = 2) {
-  std::cerr << "legqp-walk: " << msg << "\n";
-  std::exit(code);
+  legqp::tools::exit_with_message("legqp-walk", msg, code);
 }
 
 struct Args {
@@ -93,7 +92,6 @@ Args parse_args(int argc, char** argv) {
       a.record_wbc = args.value();
     } else if (args.is("--stand-weights") || args.is("--move-weights")) {
       const bool stand = args.is("--stand-weights");
-      const std::string key = args.key();
       const std::string& v = args.value();
       MpcWeights& w = stand ? a.stand_weights : a.move_weights;
       std::vector<double> x;
@@ -102,7 +100,7 @@ Args parse_args(int argc, char** argv) {
       } else if (legqp::tools::parse_numbers(v, 12, 0.0, x)) {
         std::copy(x.begin(), x.end(), w.w.begin());
       } else {
-        fail(key + " needs 'paper' or 12 comma-separated finite numbers >= 0, got '" + v + "'");
+        fail(args.key() + " needs 'paper' or 12 comma-separated finite numbers >= 0, got '" + v + "'");
       }
     } else if (args.is("--model")) {
       a.model = args.value();
