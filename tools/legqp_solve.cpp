@@ -1,14 +1,14 @@
 // legqp-solve: solves one problem file with one registered solver and prints one line of JSON.
 // Usage and output fields: docs/cli.md (and --help).
 
-#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <string>
-#include <string_view>
 #include <vector>
 
+#include "cli_args.hpp"
 #include "solver_registry.hpp"
 
 namespace {
@@ -40,16 +40,10 @@ options:
 )";
 
 [[noreturn]] void fail(const std::string& msg, int code = 2) {
-  std::cerr << "legqp-solve: " << msg << "\n";
-  std::exit(code);
+  legqp::tools::exit_with_message("legqp-solve", msg, code);
 }
 
-bool parse_int(std::string_view s, int& out) {
-  const auto* end = s.data() + s.size();
-  auto [p, ec] = std::from_chars(s.data(), end, out);
-  return ec == std::errc() && p == end;
-}
-
+// strtod, not from_chars: legqp-solve has always taken what strtod reads (hex floats, leading blanks).
 bool parse_double(const std::string& s, double& out) {
   if (s.empty()) return false;
   char* end = nullptr;
@@ -77,56 +71,64 @@ struct Args {
   RunOptions run;
 };
 
+// The value of the current option as an integer >= min, in legqp-solve's wording.
+int int_at_least(legqp::tools::ArgWalker& args, int min) {
+  const std::string& v = args.value();
+  int n = 0;
+  if (!legqp::tools::parse_int(v, n) || n < min)
+    args.fail(args.key() + " expects an integer >= " + std::to_string(min) + ", got '" + v + "'");
+  return n;
+}
+
+// The value of the current option as a finite number >= min (> min when strict), in legqp-solve's wording.
+double number_at_least(legqp::tools::ArgWalker& args, double min, bool strict) {
+  const std::string& v = args.value();
+  double x = 0.0;
+  if (!parse_double(v, x) || x < min || (strict && x <= min))
+    args.fail(args.key() + " expects a number " + (strict ? "> " : ">= ") + std::to_string(min) + ", got '" + v + "'");
+  return x;
+}
+
+// kUsage with the compiled horizons and levels filled in.
+std::string usage() {
+  const std::string horizons = legqp::tools::CompiledHorizons::names();
+  const std::string levels = np_levels(legqp::tools::CompiledHorizons{});
+  const int n = std::snprintf(nullptr, 0, kUsage, horizons.c_str(), levels.c_str());
+  std::string out(static_cast<std::size_t>(n), '\0');
+  std::snprintf(out.data(), out.size() + 1, kUsage, horizons.c_str(), levels.c_str());
+  return out;
+}
+
 Args parse_args(int argc, char** argv) {
   Args a;
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& opt = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) fail("option '" + opt + "' needs a value");
-      return args[++i];
-    };
-    auto int_value = [&](int min) {
-      const std::string& v = value();
-      int n = 0;
-      if (!parse_int(v, n) || n < min) fail(opt + " expects an integer >= " + std::to_string(min) + ", got '" + v + "'");
-      return n;
-    };
-    auto real_value = [&](double min, bool strict) {
-      const std::string& v = value();
-      double x = 0.0;
-      if (!parse_double(v, x) || x < min || (strict && x <= min))
-        fail(opt + " expects a number " + (strict ? "> " : ">= ") + std::to_string(min) + ", got '" + v + "'");
-      return x;
-    };
-    if (opt == "--help" || opt == "-h") {
-      std::printf(kUsage, legqp::tools::CompiledHorizons::names().c_str(), np_levels(legqp::tools::CompiledHorizons{}).c_str());
-      std::exit(0);
-    } else if (opt == "--ocp") {
-      a.ocp = value();
-    } else if (opt == "--dense") {
-      a.dense = value();
-    } else if (opt == "--solver") {
-      a.solver = value();
-    } else if (opt == "--repeat") {
-      a.repeat = int_value(1);
-      if (a.repeat > kMaxRepeat) fail("--repeat expects at most " + std::to_string(kMaxRepeat) + ", got " + args[i]);
-    } else if (opt == "--warm") {
+  legqp::tools::ArgWalker args("legqp-solve", argc, argv, usage(), {.quote_option = true, .unknown_hint = " (see --help)"});
+  while (args.next()) {
+    if (args.is("--ocp")) {
+      a.ocp = args.value();
+    } else if (args.is("--dense")) {
+      a.dense = args.value();
+    } else if (args.is("--solver")) {
+      a.solver = args.value();
+    } else if (args.is("--repeat")) {
+      a.repeat = int_at_least(args, 1);
+      if (a.repeat > kMaxRepeat)
+        args.fail("--repeat expects at most " + std::to_string(kMaxRepeat) + ", got " + args.last_value());
+    } else if (args.is("--warm")) {
       a.run.warm = true;
-    } else if (opt == "--warm-perturb") {
-      a.run.warm_perturb = real_value(0.0, false);
-    } else if (opt == "--np") {
-      a.run.np = int_value(0);
-    } else if (opt == "--tol") {
-      a.run.tol = real_value(0.0, true);
-    } else if (opt == "--max-iter") {
-      a.run.max_iter = int_value(1);
-    } else if (opt == "--polish") {
+    } else if (args.is("--warm-perturb")) {
+      a.run.warm_perturb = number_at_least(args, 0.0, false);
+    } else if (args.is("--np")) {
+      a.run.np = int_at_least(args, 0);
+    } else if (args.is("--tol")) {
+      a.run.tol = number_at_least(args, 0.0, true);
+    } else if (args.is("--max-iter")) {
+      a.run.max_iter = int_at_least(args, 1);
+    } else if (args.is("--polish")) {
       a.run.polish = true;
-    } else if (opt == "--list") {
+    } else if (args.is("--list")) {
       a.list = true;
     } else {
-      fail("unknown option '" + opt + "' (see --help)");
+      args.unknown();
     }
   }
   return a;
