@@ -17,10 +17,10 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "cli_args.hpp"
 #include "solver_registry.hpp"
 
 #ifndef LEGQP_SHARED_DIR
@@ -49,43 +49,28 @@ struct Options {
   std::vector<std::string> modes{"speed_abs", "speed", "balance", "robust"};
 };
 
-[[noreturn]] void fail(const std::string& msg) {
-  std::cerr << "legqp_bench_condensing: " << msg << "\n";
-  std::exit(2);
-}
+[[noreturn]] void fail(const std::string& msg) { tools::exit_with_message("legqp_bench_condensing", msg); }
 
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
+// Takes our options out of argv, leaving Google Benchmark's (and --help, which Google Benchmark answers).
 Options parse_options(int& argc, char** argv) {
   Options o;
-  int kept = 1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string opt = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) fail("option '" + opt + "' needs a value");
-      return argv[++i];
-    };
-    if (opt == "--shared") {
-      o.shared = value();
-    } else if (opt == "--results") {
-      o.results = value();
-    } else if (opt == "--horizons") {
-      for (const auto& h : split_list(value())) o.horizons.push_back(std::atoi(h.c_str()));
-    } else if (opt == "--modes") {
-      o.modes = split_list(value());
-    } else if (opt.rfind("--benchmark_", 0) == 0 || opt == "--help") {
-      argv[kept++] = argv[i];
+  tools::ArgWalker args("legqp_bench_condensing", argc, argv, "", {.quote_option = true, .unknown_hint = ""});
+  while (args.next()) {
+    if (args.is("--shared")) {
+      o.shared = args.value();
+    } else if (args.is("--results")) {
+      o.results = args.value();
+    } else if (args.is("--horizons")) {
+      for (const auto& h : args.list_value()) o.horizons.push_back(std::atoi(h.c_str()));
+    } else if (args.is("--modes")) {
+      o.modes = args.list_value();
+    } else if (args.key().starts_with("--benchmark_") || args.is("--help")) {
+      args.keep();
     } else {
-      fail("unknown option '" + opt + "'");
+      args.unknown();
     }
   }
-  argc = kept;
+  argc = args.hand_on(argv);
   if (o.horizons.empty()) o.horizons = {10, 20};
   return o;
 }

@@ -24,11 +24,11 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "cli_args.hpp"
 #include "reference_times.hpp"
 #include "solver_registry.hpp"
 
@@ -83,71 +83,55 @@ struct Config {
   bool maros = true;
 };
 
-[[noreturn]] void fail(const std::string& msg) {
-  std::cerr << "legqp_bench_ocp: " << msg << "\n";
-  std::exit(2);
-}
+[[noreturn]] void fail(const std::string& msg) { tools::exit_with_message("legqp_bench_ocp", msg); }
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
-std::vector<int> split_ints(const std::string& opt, const std::string& s) {
+// The value of the current option as comma-separated integers >= 0 (strtol's reading of each).
+std::vector<int> int_list_value(tools::ArgWalker& args) {
   std::vector<int> out;
-  for (const auto& item : split(s)) {
+  for (const auto& item : args.list_value()) {
     char* end = nullptr;
     const long v = std::strtol(item.c_str(), &end, 10);
-    if (*end != '\0' || v < 0) fail(opt + " expects non-negative integers, got '" + item + "'");
+    if (*end != '\0' || v < 0) args.fail(args.key() + " expects non-negative integers, got '" + item + "'");
     out.push_back(static_cast<int>(v));
   }
   return out;
 }
 
-// Takes our options out of argv, leaving Google Benchmark's.
+// Takes our options out of argv, leaving Google Benchmark's (and --help, which Google Benchmark answers).
 Config parse_own_args(int& argc, char** argv) {
   Config c;
-  int kept = 1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string opt = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) fail("option '" + opt + "' needs a value");
-      return argv[++i];
-    };
-    if (opt == "--scenario") {
-      c.scenario = value();
-    } else if (opt == "--shared") {
-      c.shared = value();
-    } else if (opt == "--results") {
-      c.results = value();
-    } else if (opt == "--solvers") {
-      c.solvers = split(value());
-    } else if (opt == "--horizons") {
-      c.horizons = split_ints(opt, value());
-    } else if (opt == "--np") {
-      c.nps = split_ints(opt, value());
-    } else if (opt == "--starts") {
-      const auto starts = split(value());
+  tools::ArgWalker args("legqp_bench_ocp", argc, argv, "", {.quote_option = true, .unknown_hint = ""});
+  while (args.next()) {
+    if (args.is("--scenario")) {
+      c.scenario = args.value();
+    } else if (args.is("--shared")) {
+      c.shared = args.value();
+    } else if (args.is("--results")) {
+      c.results = args.value();
+    } else if (args.is("--solvers")) {
+      c.solvers = args.list_value();
+    } else if (args.is("--horizons")) {
+      c.horizons = int_list_value(args);
+    } else if (args.is("--np")) {
+      c.nps = int_list_value(args);
+    } else if (args.is("--starts")) {
       c.cold = c.warm = false;
-      for (const auto& s : starts) {
+      for (const auto& s : args.list_value()) {
         if (s == "cold") c.cold = true;
         else if (s == "warm") c.warm = true;
-        else fail("--starts takes cold and/or warm, got '" + s + "'");
+        else args.fail("--starts takes cold and/or warm, got '" + s + "'");
       }
-    } else if (opt == "--maros") {
-      const std::string v = value();
-      if (v != "on" && v != "off") fail("--maros takes on or off, got '" + v + "'");
+    } else if (args.is("--maros")) {
+      const std::string& v = args.value();
+      if (v != "on" && v != "off") args.fail("--maros takes on or off, got '" + v + "'");
       c.maros = v == "on";
-    } else if (opt.rfind("--benchmark_", 0) == 0 || opt == "--help") {
-      argv[kept++] = argv[i];
+    } else if (args.key().starts_with("--benchmark_") || args.is("--help")) {
+      args.keep();
     } else {
-      fail("unknown option '" + opt + "'");
+      args.unknown();
     }
   }
-  argc = kept;
+  argc = args.hand_on(argv);
   return c;
 }
 
