@@ -16,11 +16,22 @@
 
 #include "legqp/condensing/full_condensing.hpp"
 #include "legqp/condensing/partial_condensing.hpp"
-#include "solver_registry.hpp"
+#include "dense_prepared.hpp"
+#include "ocp_prepared.hpp"
+#include "sample_stats.hpp"
 
 namespace legqp::tools {
 
 namespace detail {
+
+/// "--np K is not compiled in" with the levels this build has and the option that adds the others.
+inline std::string np_not_compiled(int np, int n) {
+  std::string levels;
+  with_horizon(n, [&](auto h) { levels = CompiledNp<decltype(h)::value>::names(); });
+  return "--np " + std::to_string(np) + " is not compiled in for N = " + std::to_string(n) +
+         " (each level is a problem type; this build has Np = " + std::to_string(n) + ", " + levels +
+         " and 0; configure with -DLEGQP_EVERY_NP=ON for every level)";
+}
 
 /// Times of the three parts of each timed solve; their medians are reported, like solve_us. The samples live
 /// in vectors whose capacity is grown in `reserve` (called from the untimed reset), so `add` never allocates

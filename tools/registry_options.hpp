@@ -7,7 +7,7 @@
 
 #include "legqp/solvers/admm_settings.hpp"
 #include "legqp/solvers/ipm_settings.hpp"
-#include "solver_registry.hpp"
+#include "option_fields.hpp"
 
 namespace legqp::tools {
 
