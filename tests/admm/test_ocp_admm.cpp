@@ -3,12 +3,12 @@
 
 #include <cmath>
 #include <memory>
-#include <random>
 
 #include "alloc_counter.hpp"
 #include "io/ocp_json.hpp"
 #include "legqp/qp/kkt.hpp"
 #include "legqp/solvers/ocp/ocp_admm.hpp"
+#include "random_ocp.hpp"
 #include "test_paths.hpp"
 
 namespace {
@@ -68,47 +68,11 @@ using SmallLayout = legqp::UniformOcpLayout<6, 3, 3, 2, 2, 1, 3>;
 using SmallQp = legqp::OcpQp<SmallLayout>;
 using SmallSol = legqp::OcpSolution<SmallLayout>;
 
-// Random stages: A near the identity, B, b and D of the given sizes, Q = M'M + I, R = I/2, boxes and rows that
-// leave the problem feasible.
-template <class Stages>
-void fill_random_stages(Stages& stages, std::mt19937& gen, double b_scale, double offset_scale, double d_scale) {
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
-  legqp::for_each_stage(
-      [&](int, auto& st) {
-        using St = std::remove_reference_t<decltype(st)>;
-        for (int i = 0; i < St::nx_next; ++i) {
-          for (int j = 0; j < St::nx; ++j) st.A(i, j) = (i == j ? 1.0 : 0.0) + 0.1 * U(gen);
-          for (int j = 0; j < St::nu; ++j) st.B(i, j) = b_scale * U(gen);
-          st.b[i] = offset_scale * U(gen);
-        }
-        legqp::Mat<St::nx, St::nx> M;
-        for (int i = 0; i < St::nx; ++i)
-          for (int j = 0; j < St::nx; ++j) M(i, j) = U(gen);
-        st.Q = M.transpose() * M + legqp::Mat<St::nx, St::nx>::Identity();
-        st.R.setIdentity();
-        st.R *= 0.5;
-        for (int i = 0; i < St::nx; ++i) st.q[i] = 2.0 * U(gen);
-        for (int i = 0; i < St::nu; ++i) st.r[i] = 2.0 * U(gen);
-        st.lbu.setConstant(-0.3);
-        st.ubu.setConstant(0.3);
-        st.lbx.setConstant(-1.5);
-        st.ubx.setConstant(1.0);
-        for (int i = 0; i < St::ng; ++i) {
-          for (int j = 0; j < St::nx; ++j) st.C(i, j) = 0.1 * U(gen);
-          for (int j = 0; j < St::nu; ++j) st.D(i, j) = d_scale * U(gen);
-          st.lg[i] = -0.2;
-          st.ug[i] = 0.25;
-        }
-      },
-      stages);
-}
-
+// x_0 = 0.5 U, A near the identity, Q = M'M + I, R = I/2, boxes and rows that leave the problem feasible
+// (RandomOcpOptions::admm).
 SmallQp random_small_qp(unsigned seed) {
-  std::mt19937 gen(seed);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
   SmallQp qp;
-  for (int i = 0; i < 3; ++i) qp.x0[i] = 0.5 * U(gen);
-  fill_random_stages(qp.stages, gen, 0.5, 0.05, 1.0);
+  legqp::test::random_ocp(qp, seed, legqp::test::RandomOcpOptions::admm(0.5, 0.05, 1.0));
   return qp;
 }
 
@@ -195,9 +159,8 @@ using LargeSol = legqp::OcpSolution<LargeLayout>;
 static_assert(!legqp::kFitsFixed<80, 80> && !legqp::kFitsFixed<90, 80>);
 
 std::unique_ptr<LargeQp> random_large_qp(unsigned seed) {
-  std::mt19937 gen(seed);
   auto qp = std::make_unique<LargeQp>();
-  fill_random_stages(qp->stages, gen, 0.2, 0.3, 0.3);
+  legqp::test::random_ocp(*qp, seed, legqp::test::RandomOcpOptions::admm(0.2, 0.3, 0.3));
   return qp;
 }
 

@@ -1,18 +1,19 @@
 #pragma once
 // Test-side tools for condensing: OCP QPs as dynamic per-stage data, a brute-force condensing by explicit
 // simulation of the block's affine map (O(L^3), no recursion shared with the library), an equality-constrained
-// KKT solve of any OCP QP (rows with lower == upper are the active ones), random time-varying problems.
+// KKT solve of any OCP QP (rows with lower == upper are the active ones). Random problems: random_ocp.hpp
+// (tests/support), RandomOcpOptions::condensing().
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <random>
 #include <vector>
 
 #include "legqp/qp/dense_qp.hpp"
 #include "legqp/qp/kkt.hpp"
 #include "legqp/qp/ocp_qp.hpp"
+#include "random_ocp.hpp"
 
 namespace legqp::test {
 
@@ -304,63 +305,6 @@ inline bool solve_equality_ocp(const std::vector<DynStage>& s, const VectorXd& x
     }
   }
   return true;
-}
-
-/// Random time-varying OCP QP over a uniform layout: convex stage costs, a few active (lower == upper) rows and
-/// boxes, the other sides infinite or far away.
-template <class L>
-void random_ocp(OcpQp<L>& qp, unsigned seed, bool with_active = true) {
-  std::mt19937 gen(seed);
-  std::normal_distribution<double> nd(0.0, 1.0);
-  std::uniform_real_distribution<double> ud(0.0, 1.0);
-  auto rnd = [&](auto& m) {
-    for (Eigen::Index j = 0; j < m.cols(); ++j)
-      for (Eigen::Index i = 0; i < m.rows(); ++i) m(i, j) = nd(gen);
-  };
-  auto side = [&](double& lo, double& hi, double value) {
-    const double p = ud(gen);
-    if (with_active && p < 0.25) {
-      lo = hi = value;
-    } else if (p < 0.5) {
-      lo = -kInf, hi = kInf;
-    } else if (p < 0.75) {
-      lo = -1e6 + value, hi = kInf;
-    } else {
-      lo = -1e6, hi = 1e6 + value;
-    }
-  };
-  rnd(qp.x0);
-  for_each_stage(
-      [&](int, auto& st) {
-        using St = std::remove_reference_t<decltype(st)>;
-        constexpr int nx = St::nx, nu = St::nu;
-        // Moduli that are never 0 (a stage without inputs or states has no boxes to index): clang flags % 0.
-        constexpr int nu_mod = nu > 0 ? nu : 1, nx_mod = nx > 0 ? nx : 1;
-        rnd(st.A);
-        st.A = st.A * (0.4 / std::sqrt(std::max(nx, 1))) + Mat<St::nx_next, nx>::Identity();
-        rnd(st.B);
-        rnd(st.b);
-        Eigen::MatrixXd M(nu + nx, nu + nx);
-        rnd(M);
-        Eigen::MatrixXd Hs = M * M.transpose() / (nu + nx) + 0.1 * Eigen::MatrixXd::Identity(nu + nx, nu + nx);
-        st.R = Hs.topLeftCorner(nu, nu);
-        st.S = Hs.bottomLeftCorner(nx, nu).transpose();
-        st.Q = Hs.bottomRightCorner(nx, nx);
-        rnd(st.q);
-        rnd(st.r);
-        rnd(st.C);
-        rnd(st.D);
-        // distinct box indices, rotated at random
-        const int ou = nu > 0 ? static_cast<int>(gen() % nu_mod) : 0, ox = nx > 0 ? static_cast<int>(gen() % nx_mod) : 0;
-        for (int i = 0; i < St::nbu; ++i) {
-          st.idxbu[i] = (i + ou) % nu_mod;
-          side(st.lbu[i], st.ubu[i], 0.3 * nd(gen));
-        }
-        for (int i = 0; i < St::nbx; ++i) st.idxbx[i] = (i + ox) % nx_mod;
-        for (int i = 0; i < St::nbx; ++i) side(st.lbx[i], st.ubx[i], 0.3 * nd(gen));
-        for (int i = 0; i < St::ng; ++i) side(st.lg[i], st.ug[i], 0.3 * nd(gen));
-      },
-      qp.stages);
 }
 
 /// Original solution -> the matching point of the partially condensed problem (the inverse of expansion).

@@ -105,7 +105,7 @@ template <int NX0>
 void check_partial_brute_force(unsigned seed) {
   using Src = SmallLayout<NX0>;
   auto src = std::make_unique<legqp::OcpQp<Src>>();
-  legqp::test::random_ocp(*src, seed);
+  legqp::test::random_ocp(*src, seed, legqp::test::RandomOcpOptions::condensing());
   const auto s = legqp::test::to_dyn(*src);
   for_np(std::integer_sequence<int, 0, 1, 2, 6>{}, [&]<int Np>() {
     using Cond = legqp::PartialCondensing<Src, Np>;
@@ -138,7 +138,7 @@ template <int NX0>
 void check_full_brute_force(unsigned seed) {
   using Src = SmallLayout<NX0>;
   auto src = std::make_unique<legqp::OcpQp<Src>>();
-  legqp::test::random_ocp(*src, seed);
+  legqp::test::random_ocp(*src, seed, legqp::test::RandomOcpOptions::condensing());
   const auto s = legqp::test::to_dyn(*src);
   legqp::FullCondensing<Src> cond;
   typename legqp::FullCondensing<Src>::Target dense;
@@ -186,7 +186,7 @@ template <int NX0>
 void check_expand(unsigned seed) {
   using Src = SmallLayout<NX0>;
   auto src = std::make_unique<legqp::OcpQp<Src>>();
-  legqp::test::random_ocp(*src, seed);
+  legqp::test::random_ocp(*src, seed, legqp::test::RandomOcpOptions::condensing());
   const VectorXd x0 = src->x0;
   std::vector<DynStageSol> direct;
   ASSERT_TRUE(legqp::test::solve_equality_ocp(legqp::test::to_dyn(*src), x0, direct));
@@ -276,7 +276,7 @@ bool same_problem(const A& a, const B& b) {
 TEST(Condensing, VectorOnlyRecondensingEqualsFullRecondensing) {
   using Src = legqp::UniformOcpLayout<10, 13, 13, 12, 12, 16, 2>;
   auto src = std::make_unique<legqp::OcpQp<Src>>();
-  legqp::test::random_ocp(*src, 41);
+  legqp::test::random_ocp(*src, 41, legqp::test::RandomOcpOptions::condensing());
   for_np(std::integer_sequence<int, 0, 2, 4, 9>{}, [&]<int Np>() {
     SCOPED_TRACE(testing::Message() << "Np=" << Np);
     using Cond = legqp::PartialCondensing<Src, Np>;
@@ -333,7 +333,7 @@ void expect_no_allocation(const legqp::OcpQp<Src>& src) {
 TEST(Condensing, NoHeapAllocationAfterConstruction) {
   using Src = legqp::UniformOcpLayout<20, 0, 13, 12, 12, 16>;
   auto src = std::make_unique<legqp::OcpQp<Src>>();
-  legqp::test::random_ocp(*src, 51);
+  legqp::test::random_ocp(*src, 51, legqp::test::RandomOcpOptions::condensing());
   expect_no_allocation<legqp::PartialCondensing<Src, 20>>(*src);
   expect_no_allocation<legqp::PartialCondensing<Src, 7>>(*src);
   expect_no_allocation<legqp::PartialCondensing<Src, 2>>(*src);

@@ -187,7 +187,7 @@ TEST(DenseIpmRandom, AgreesWithRiccatiIpm) {
   for (int trial = 0; trial < 10; ++trial) {
     SCOPED_TRACE(trial);
     auto ocp = std::make_unique<legqp::OcpQp<L>>();
-    legqp::test::make_random(*ocp, rng, trial % 2 == 1);
+    legqp::test::random_ocp(*ocp, rng, legqp::test::RandomOcpOptions::interior_point(trial % 2 == 1));
     IpmSettings s = IpmSettings::for_mode(IpmMode::kBalance);
     legqp::RiccatiIpm<legqp::OcpQp<L>> ric(s);
     legqp::OcpSolution<L> osol;
@@ -208,7 +208,7 @@ TEST(DenseIpmRandom, AgreesWithRiccatiIpm) {
 TEST(DenseIpmBadInput, Statuses) {
   std::mt19937 rng(61u);
   auto ocp = std::make_unique<legqp::OcpQp<L>>();
-  legqp::test::make_random(*ocp, rng, false);
+  legqp::test::random_ocp(*ocp, rng, legqp::test::RandomOcpOptions::interior_point(false));
   auto base = std::make_unique<FixedQp>();
   to_dense(*ocp, *base);
   auto run = [&](const FixedQp& qp) {
@@ -263,7 +263,7 @@ TEST(DenseIpmBadInput, Statuses) {
 TEST(DenseIpmAllocation, NoHeapFixedAndDynamic) {
   std::mt19937 rng(71u);
   auto ocp = std::make_unique<legqp::OcpQp<L>>();
-  legqp::test::make_random(*ocp, rng, true);
+  legqp::test::random_ocp(*ocp, rng, legqp::test::RandomOcpOptions::interior_point(true));
   auto qp = std::make_unique<FixedQp>();
   to_dense(*ocp, *qp);
   DenseIpm<FixedQp> fixed(kNv, kNeq, kNin, IpmSettings::for_mode(IpmMode::kBalance));
@@ -308,7 +308,7 @@ TEST(DenseIpmWarmStart, PerturbedProblemNeedsFewerIterations) {
   int it_warm = 0, it_cold = 0;
   for (int trial = 0; trial < 5; ++trial) {
     auto ocp = std::make_unique<legqp::OcpQp<L>>();
-    legqp::test::make_random(*ocp, rng, false);
+    legqp::test::random_ocp(*ocp, rng, legqp::test::RandomOcpOptions::interior_point(false));
     auto qp = std::make_unique<FixedQp>();
     to_dense(*ocp, *qp);
     DenseIpm<FixedQp> solver(kNv, kNeq, kNin, IpmSettings::for_mode(IpmMode::kBalance));

@@ -17,7 +17,8 @@
 
 namespace {
 
-using legqp::test::make_random;
+using legqp::test::random_ocp;
+using legqp::test::RandomOcpOptions;
 template <int N>
 using Mat = legqp::Mat<N, N>;
 using legqp::IpmMode;
@@ -103,7 +104,7 @@ void random_suite(bool fix_inputs, unsigned seed) {
   for (int trial = 0; trial < 20; ++trial) {
     SCOPED_TRACE(trial);
     auto qp = std::make_unique<OcpQp<L>>();
-    make_random(*qp, rng, fix_inputs);
+    random_ocp(*qp, rng, RandomOcpOptions::interior_point(fix_inputs));
     ASSERT_EQ(legqp::validate(*qp), legqp::DataCheck::kValid);
     for (IpmMode m : {IpmMode::kSpeed, IpmMode::kBalance, IpmMode::kRobust}) {
       // Random QPs with many active constraints take 8-16 iterations: HPIPM's 15 of speed is too tight here.
@@ -134,7 +135,7 @@ TEST(RiccatiIpmEquality, MatchesDenseKktSolve) {
   std::mt19937 rng(21u);
   for (int trial = 0; trial < 5; ++trial) {
     OcpQp<EqLayout> qp;
-    make_random(qp, rng, false);
+    random_ocp(qp, rng, RandomOcpOptions::interior_point(false));
     // Variables z = [u_0, x_1, u_1, ..., x_N]; dense KKT [H E'; E 0] [z; -pi] = [-g; e].
     constexpr int nx = 3, nu = 2, N = 5;
     constexpr int nz = EqLayout::num_variables, ne = EqLayout::num_dynamics;
@@ -210,7 +211,7 @@ void expect_status(const OcpQp<L>& qp, Status expected) {
 TEST(RiccatiIpmBadInput, NanInfCrossedBoundsIndefiniteInfeasible) {
   std::mt19937 rng(31u);
   OcpQp<SmallLayout> base;
-  make_random(base, rng, false);
+  random_ocp(base, rng, RandomOcpOptions::interior_point(false));
   {
     auto qp = base;
     qp.stage<2>().A(1, 1) = std::nan("");
@@ -493,7 +494,7 @@ TEST(RiccatiIpmWarmStart, DeclaredChangeGivesTheUndeclaredResult) {
 TEST(RiccatiIpmWarmStart, DeclaredChangeRechecksWhatItMust) {
   std::mt19937 rng(17u);
   auto qp = std::make_unique<OcpQp<SmallLayout>>();
-  make_random(*qp, rng, /*fix_inputs=*/true);
+  random_ocp(*qp, rng, RandomOcpOptions::interior_point(/*fix_inputs=*/true));
   // A row of stage 0 that only x_0 determines: dropped by the analysis, its feasibility depends on x_0 alone.
   auto& st0 = qp->template stage<0>();
   st0.C.row(1).setZero();
@@ -583,7 +584,7 @@ using LpLayout = legqp::UniformOcpLayout<4, 2, 2, 2, 2, 1, 0>;  // every input b
 OcpQp<LpLayout> bounded_lp() {
   OcpQp<LpLayout> qp;
   std::mt19937 rng(5u);
-  legqp::test::make_random(qp, rng, false);
+  legqp::test::random_ocp(qp, rng, legqp::test::RandomOcpOptions::interior_point(false));
   legqp::for_each_stage(
       [](int, auto& st) {
         st.Q.setZero();
@@ -647,7 +648,7 @@ void expect_honest(const OcpQp<L>& qp, Expect what, const char* name) {
 TEST(RiccatiIpmBadInput, ValidButHardDataGetsAnHonestStatus) {
   std::mt19937 rng(41u);
   OcpQp<SmallLayout> base;
-  make_random(base, rng, false);
+  random_ocp(base, rng, RandomOcpOptions::interior_point(false));
   {
     auto qp = base;
     qp.stage<2>().Q(0, 0) = 1e300;  // convex, absurdly stiff
@@ -688,7 +689,7 @@ TEST(RiccatiIpmStatus, CertificatesOfInfeasibleAndUnboundedProblems) {
     {
       std::mt19937 rng(41u);
       OcpQp<SmallLayout> qp;
-      make_random(qp, rng, false);
+      random_ocp(qp, rng, RandomOcpOptions::interior_point(false));
       EXPECT_EQ(status(qp), Status::kSolved);
       qp.stage<1>().A.setZero();  // x_2 = 0 whatever the inputs, and its box asks for [1, 2]
       qp.stage<1>().B.setZero();
