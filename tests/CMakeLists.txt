@@ -42,11 +42,13 @@ function(legqp_add_test_folder folder)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
 endfunction()
 
-# Areas (one binary each): core, ipm (Riccati and dense IPM), admm, mpc, condensing, das_gi (dual active set,
-# Goldfarb-Idnani), alm_oas (proximal ALM, online active set), robot, wbc, tools (CLI, packaging), sim (the MuJoCo
-# plant, the scenario files and the closed loop; skipped without MuJoCo), locomotion (gait, swing, footholds,
-# reference, fall rule), power (RAPL and tegrastats meters, the sampler, SFPW).
-foreach(area core ipm admm mpc condensing das_gi alm_oas robot wbc tools locomotion sim power)
+# Areas (one binary each, named after what it tests): core, ipm (Riccati and dense IPM), admm, mpc, condensing,
+# dual_active_set (DualActiveSet and GoldfarbIdnani, the dense dual active-set solvers), prox_alm_online_active_set
+# (ProxAlm and OnlineActiveSet, one binary for both), robot, wbc, tools (CLI, packaging), sim (the MuJoCo plant, the
+# scenario files and the closed loop; skipped without MuJoCo), locomotion (gait, swing, footholds, reference, fall
+# rule), power (RAPL and tegrastats meters, the sampler, SFPW).
+foreach(area core ipm admm mpc condensing dual_active_set prox_alm_online_active_set robot wbc tools locomotion sim
+        power)
   legqp_add_test_folder(${area} legqp_tools_io)
 endforeach()
 

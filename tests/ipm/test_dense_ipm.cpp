@@ -80,8 +80,8 @@ TEST(DenseIpmMpc, CondensedN10MatchesHpipm) {
   }
 }
 
-// Random QPs with a known optimum (the construction and seeds the das_gi and alm_oas tests use): DenseIpm at tight
-// tolerances within 5e-9 of it, so within 1e-8 of the four active-set / ALM solvers.
+// Random QPs with a known optimum (the construction and seeds the dual_active_set and prox_alm_online_active_set
+// tests use): DenseIpm at tight tolerances within 5e-9 of it, so within 1e-8 of the four active-set / ALM solvers.
 TEST(DenseIpmRandom, KnownOptimum) {
   std::mt19937 rng(legqp::test::kKnownOptimumSeed);
   IpmSettings s = IpmSettings::for_mode(IpmMode::kRobust);

@@ -1,6 +1,7 @@
 // ProxAlm and OnlineActiveSet on runtime-sized problems (one instantiation per solver): the shared reference files,
 // statuses on infeasible / unbounded / bad data, random QPs with a known optimum, degenerate problems, warm and hot
-// starts, allocation-free solves. The fixed-size path is in test_alm_oas_fixed.cpp, timing in timing_alm_oas.cpp.
+// starts, allocation-free solves. The fixed-size path is in test_prox_alm_online_active_set_fixed.cpp, timing in
+// timing_prox_alm_online_active_set.cpp.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>

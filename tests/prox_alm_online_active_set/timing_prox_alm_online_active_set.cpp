@@ -1,4 +1,5 @@
-// Timing loop (printed only, built on request: target legqp_timing_alm_oas) of ProxAlm and OnlineActiveSet.
+// Timing loop (printed only, built on request: target legqp_timing_prox_alm_online_active_set) of ProxAlm and
+// OnlineActiveSet.
 #include <gtest/gtest.h>
 
 #include <algorithm>

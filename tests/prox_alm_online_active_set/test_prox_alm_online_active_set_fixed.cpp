@@ -1,5 +1,5 @@
 // ProxAlm and OnlineActiveSet at one fixed size (stack storage): concept, known-optimum agreement and zero heap
-// allocation per solve. The other checks run on the runtime-sized type (test_alm_oas_dynamic.cpp).
+// allocation per solve. The other checks run on the runtime-sized type (test_prox_alm_online_active_set_dynamic.cpp).
 #include <gtest/gtest.h>
 
 #include <random>

@@ -1,5 +1,6 @@
 // DualActiveSet and GoldfarbIdnani at one fixed size (stack storage): concept, known-optimum agreement, warm start
-// and zero heap allocation per solve. The other checks run on the runtime-sized type (test_das_gi_dynamic.cpp).
+// and zero heap allocation per solve. The other checks run on the runtime-sized type
+// (test_dual_active_set_dynamic.cpp).
 #include <gtest/gtest.h>
 
 #include <random>
