@@ -154,10 +154,16 @@ def check_rows(cases, seen, agree, tol):
                        for i, b in enumerate(("old", "new"))}
                 st = {b: "->".join("?" if p[i] in (None, "varies") else str(p[i][1]) for p in pairs)
                       for i, b in enumerate(("old", "new"))}
-                if fmt["old"] != fmt["new"] or "?" in fmt["old"] + fmt["new"]:
-                    why.append("iterations differ")
-                if st["old"] != st["new"]:
-                    why.append("status differs")
+                flat = [v for p in pairs for v in p]
+                if None in flat:
+                    why.append("not run by both builds")
+                elif "varies" in flat:
+                    why.append("iterations or status vary between rounds")
+                else:
+                    if fmt["old"] != fmt["new"]:
+                        why.append("iterations differ")
+                    if st["old"] != st["new"]:
+                        why.append("status differs")
                 rows.append((n, case, fmt["old"], fmt["new"], st["old"], st["new"], None,
                              "ok" if not why else "**" + ", ".join(why) + "**"))
                 failed += [f"{case} N = {n}: {w}" for w in why]
