@@ -3,9 +3,9 @@
 // so that "faster than before" and "the same answers as before" are measured side by side in one run, not read
 // from two days of a VM.
 //
-// RiccatiIpm's cases (speed_abs unless named): cold solves; warm solves of the problem with stage 0's b perturbed by +-1 %
-// from the unperturbed solution (as legqp_bench_ocp's warm rows); the same warm solves declaring that only the
-// vectors changed (where the tree has ProblemChange: -DLEGQP_REV_HAS_PROBLEM_CHANGE=1); and cold solves cut at
+// RiccatiIpm's cases (speed_abs unless named): cold solves; warm solves of the problem with stage 0's b perturbed
+// by +-1 % from the unperturbed solution (as legqp_bench_ocp's warm rows); the same warm solves declaring that only
+// the vectors changed (where the tree has ProblemChange: -DLEGQP_REV_HAS_PROBLEM_CHANGE=1); and cold solves cut at
 // max_iter = 1 and at max_iter = k, whose difference over the iterations between them is the cost of one
 // iteration (the two are timed in alternating blocks, so that a drift of the clock falls on both).
 //
@@ -17,8 +17,8 @@
 // (WarmStart::kPrimalDual) from the unperturbed problem's solution, restored before each solve. These are the
 // cases a refactor of the solvers must leave unchanged: same iterations, same answers, no slower.
 //
-// Output: one CSV line per case (case, N, iterations, status, median_us); with a directory argument, each complete case's
-// solution as raw doubles, so the script can compare the two builds' answers; with a case name, that case only
+// Output: one CSV line per case (case, N, iterations, status, median_us); with a directory argument, each complete
+// case's solution as raw doubles, so the script can compare the two builds' answers; with a case name, that case only
 // (both horizons), so the script can alternate the builds case by case.
 //
 // Usage: legqp_bench_revisions SHARED_DIR REPS [SOLUTION_DIR|-] [CASE]
@@ -273,12 +273,13 @@ void run_dense_solver(const std::string& name, const typename Solver<io::Dynamic
     }
     std::printf("%s,%d,%d,%d,%.3f\n", full.c_str(), n, info.iterations, static_cast<int>(info.status),
                 median(times));
-    if (out_dir != nullptr) write_dense_solution(std::string(out_dir) + "/" + full + "_N" + std::to_string(n) + ".bin", sol);
+    if (out_dir != nullptr)
+      write_dense_solution(std::string(out_dir) + "/" + full + "_N" + std::to_string(n) + ".bin", sol);
   }
 }
 
-/// The dense solvers' configurations: the registry's default entries of each (the ones the benchmark table and the
-/// closed loop run), DenseIpm in its fastest and its default-of-the-paper modes.
+/// The dense solvers' configurations: each solver's registry entry with its defaults, OnlineActiveSet also with its
+/// MPC preset (the closed loop's), DenseIpm in speed_abs (the closed loop's mode) and in balance.
 constexpr const char* kDenseSolvers[] = {"dual_active_set", "goldfarb_idnani", "online_active_set",
                                          "online_active_set_mpc", "prox_alm", "dense_ipm", "dense_ipm_balance",
                                          "dense_admm"};
