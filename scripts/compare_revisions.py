@@ -19,8 +19,14 @@ status of the two builds (any difference fails) and the largest difference of th
 multiplier, relative to the largest entry of the old one (max |new - old| / max(1, max |old|); above TOL fails),
 as a second table (OUT/revisions_check.csv beside it).
 
+--max-case-seconds S caps one run of a case at about S seconds: a short calibration (3 solves of each case by the
+new build) sizes the slow cases' solve counts (at least 20, the same for both builds), so that `--cases all` takes
+minutes although a cold OnlineActiveSet solve at N = 20 takes a tenth of a second. Without it every case runs
+--reps solves, as before.
+
 Usage: scripts/compare_revisions.py OLD [--cases ipm|ocp_admm|dense|all|NAME,...] [--rounds 3] [--reps 2000]
-                                    [--solution-tol TOL] [--out DIR] [--shared DIR] [--cxx clang++]
+                                    [--max-case-seconds S] [--solution-tol TOL] [--out DIR] [--shared DIR]
+                                    [--cxx clang++]
 """
 import argparse
 import csv
@@ -205,6 +211,8 @@ def main():
                     help="ipm (default), ocp_admm, dense, all, or a comma-separated list of these and case names")
     ap.add_argument("--solution-tol", type=float, default=None,
                     help="also fail where iterations or status differ or solutions differ by more than this")
+    ap.add_argument("--max-case-seconds", type=float, default=None,
+                    help="fewer solves (at least 20) for a case whose run would take longer than this")
     a = ap.parse_args()
     cases = select_cases(a.cases)
     only_ipm = all(c in IPM_CASES for c in cases)
@@ -241,6 +249,18 @@ def main():
         sols = {k: os.path.join(tmp, "sol_" + k) for k in bins}
         for d in sols.values():
             os.makedirs(d)
+        # Solves per case: --reps, or fewer where one run would exceed --max-case-seconds (the one-iteration case
+        # times blocks of 50 and is fast: never cut).
+        reps = {case: a.reps for case in cases}
+        if a.max_case_seconds is not None:
+            for case in cases:
+                if case == "iteration":
+                    continue
+                probe = run(bins["new"], a.shared, 3, "-", case)
+                per_solve = sum(float(r["median_us"]) for r in probe.values()) * 1e-6
+                if per_solve > 0:
+                    fit = int(a.max_case_seconds / per_solve)
+                    reps[case] = max(min(20, a.reps), min(a.reps, fit))
         # Case by case, the builds alternated, so that a drift of the clock falls on both.
         best = {"old": {}, "new": {}}
         iter_rounds = {"old": {}, "new": {}}  # per round: one iteration's cost, from the same process's two cuts
@@ -248,7 +268,7 @@ def main():
         for _ in range(a.rounds):
             for case in cases:
                 for k in ("old", "new"):
-                    rows_run = run(bins[k], a.shared, a.reps, sols[k], case)
+                    rows_run = run(bins[k], a.shared, reps[case], sols[k], case)
                     if case == "iteration":
                         for n in (10, 20):
                             (t1, i1), (tk, ik) = [(float(rows_run[(c, n)]["median_us"]),
@@ -323,6 +343,10 @@ def main():
               "count, the difference is the tolerances' and is only reported."]
     if not old_has_change:
         lines += ["", f"{old} has no ProblemChange: its column of the declared row is its plain warm solve."]
+    cut = [f"{LABELS[c]}: {reps[c]}" for c in cases if reps[c] != a.reps]
+    if cut:
+        lines += ["", f"Fewer solves per run where one run would take over {a.max_case_seconds:g} s "
+                  "(--max-case-seconds): " + "; ".join(cut) + "."]
     checks, failed = [], []
     if a.solution_tol is not None:
         checks, failed = check_rows(cases, seen, agree, a.solution_tol)
