@@ -270,7 +270,7 @@ void make_spd(M& m) {
 }
 
 // The Cholesky kernels (row loops for fixed blocks: the free inputs of a stage; column axpys for heap blocks: a
-// condensed stage, the dense IPM), the triangular solve, and the products of products.hpp the recursion and the
+// condensed stage, the dense IPM), the triangular solve, and the products of kernels/gemm.hpp the recursion and the
 // residuals are made of, each on the sizes of the N = 10 / 20 MPC: 13 states, 12 inputs, 16 friction rows.
 template <class Sink>
 void kernel_rows(double min_time, std::vector<KernelRow>& rows, Sink& sink) {

@@ -31,6 +31,10 @@ using BigMat = std::conditional_t<kFitsFixed<R, C>, Mat<R, C>, Eigen::MatrixXd>;
 template <int N>
 using BigVec = std::conditional_t<kFitsFixed<N, 1>, Vec<N>, Eigen::VectorXd>;
 
+/// Integer vector storage (index maps, working-set flags): fixed-size when small, heap-allocated once otherwise.
+template <int N>
+using BigIntVec = std::conditional_t<kFitsFixed<N, 1>, Eigen::Matrix<int, N, 1>, Eigen::VectorXi>;
+
 /// Sizes (and zeroes) a storage object; for fixed storage it only zeroes. Call at construction only.
 template <class M>
 void allocate(M& m, Eigen::Index rows, Eigen::Index cols) {

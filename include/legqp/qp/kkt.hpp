@@ -14,7 +14,7 @@
 #include <cmath>
 
 #include "legqp/core/numeric.hpp"
-#include "legqp/core/products.hpp"
+#include "legqp/kernels/gemm.hpp"
 #include "legqp/core/status.hpp"
 #include "legqp/qp/ocp_qp.hpp"
 

@@ -46,9 +46,7 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
   static constexpr int NG = (NEQ == Dynamic || NIN == Dynamic) ? Dynamic : NEQ + NIN;  // general rows
   static constexpr int NM = (NG == Dynamic || NV == Dynamic) ? Dynamic : NG + NV;      // all rows
   static constexpr bool kHasRows = NG != 0;
-  static constexpr int kPolishPasses = 3;  // active-set corrections of the polish  // Eigen refuses some products with a fixed zero size
-  template <int N>
-  using IVec = std::conditional_t<kFitsFixed<N, 1>, Eigen::Matrix<int, N, 1>, Eigen::VectorXi>;
+  static constexpr int kPolishPasses = 3;  // active-set corrections of the polish
 
  public:
   explicit DenseAdmm(int nv = (NV == Dynamic ? 0 : NV), int neq = (NEQ == Dynamic ? 0 : NEQ),
@@ -437,8 +435,8 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
   DenseKktWorkspace<NV, NEQ, NIN> kkt_ws_;
   BigVec<NV> d_, q_, x_, x_prev_, xt_, gx_, tn_, tn2_, colnorm_;
   BigVec<NM> e_, lo_, hi_, rho_v_, z_, z_prev_, y_, y_prev_, cx_, dy_, tm_, target_, rho_p_, rownorm_;
-  IVec<NM> kind_, act_;
-  IVec<NV> ruiz_box_;
+  BigIntVec<NM> kind_, act_;
+  BigIntVec<NV> ruiz_box_;
   double c_ = 1.0;
 };
 

@@ -137,7 +137,8 @@ class DenseIpm {
     if (scaled_) equil_.to_original(ssol_, sol);
     info.objective = objective(qp, sol.x);
     if (st == Status::kSolved && !sol.all_finite()) st = Status::kNumericalFailure;
-    if ((st == Status::kMaxIterations || st == Status::kNumericalFailure) && looks_infeasible())
+    if ((st == Status::kMaxIterations || st == Status::kNumericalFailure) &&
+        detail::diverging_multipliers(res_, largest_multiplier()))
       st = Status::kPrimalInfeasible;
     info.status = st;
     apply_contract(info, kkt_residual(qp, sol, kkt_ws_), kkt_tolerance());
@@ -154,7 +155,10 @@ class DenseIpm {
 
   // ---- the pieces the shared Mehrotra loop calls ---------------------------------------------------
   double ipm_residuals() noexcept { return compute_residuals(*qp_, true); }
-  bool ipm_converged(double mu) const noexcept { return converged(mu); }
+  // speed_abs's mu test in the units of the original problem (the scaled problem's cost is c times it).
+  bool ipm_converged(double mu) const noexcept {
+    return detail::ipm_converged(settings_, res_, scaled_ ? mu / equil_.c() : mu);
+  }
   bool ipm_finite() const noexcept { return iterate_finite(); }
   bool ipm_factorize() noexcept { return factorize(*qp_, true) == detail::CholResult::kOk && schur_ok_; }
   void ipm_raise_reg() noexcept { reg_ = std::max(reg_ * 100.0, 1e-10); }
@@ -253,16 +257,6 @@ class DenseIpm {
     }
   }
 
-  void set_side(int i, double slack, double tmin, double mu0, bool keep_dual) noexcept {
-    if (mask_[i] == 0.0) {
-      t_[i] = 1.0;
-      lam_[i] = 0.0;
-      return;
-    }
-    t_[i] = std::max(slack, tmin);
-    lam_[i] = keep_dual ? std::max(lam_[i], tmin) : mu0 / t_[i];
-  }
-
   // Boxes pushed inside by thr, slacks from the point, lam = mu0 / t (HPIPM's cold rule).
   void init_slacks(bool keep_dual, double tmin = 0.1) noexcept {
     const double thr = 0.1;
@@ -277,8 +271,9 @@ class DenseIpm {
     }
     constraint_values(*qp_, x_);
     for (int i = 0; i < nh_; ++i) {
-      set_side(i, v_[i] - lo_[i], tmin, settings_.mu0, keep_dual);
-      set_side(nh_ + i, up_[i] - v_[i], tmin, settings_.mu0, keep_dual);
+      detail::init_side(mask_[i], t_[i], lam_[i], v_[i] - lo_[i], tmin, settings_.mu0, keep_dual);
+      detail::init_side(mask_[nh_ + i], t_[nh_ + i], lam_[nh_ + i], up_[i] - v_[i], tmin, settings_.mu0,
+                        keep_dual);
     }
   }
 
@@ -310,8 +305,8 @@ class DenseIpm {
     const double floor = std::max(settings_.warm_floor, std::sqrt(settings_.tol_comp));
     constraint_values(*qp_, x_);
     for (int i = 0; i < nh_; ++i) {
-      set_side(i, v_[i] - lo_[i], floor, 0.0, true);
-      set_side(nh_ + i, up_[i] - v_[i], floor, 0.0, true);
+      detail::init_side(mask_[i], t_[i], lam_[i], v_[i] - lo_[i], floor, 0.0, true);
+      detail::init_side(mask_[nh_ + i], t_[nh_ + i], lam_[nh_ + i], up_[i] - v_[i], floor, 0.0, true);
     }
   }
 
@@ -347,18 +342,18 @@ class DenseIpm {
       if (fixed_[j] != 0.0) rg_[j] = 0.0;
     // The residuals of the problem as posed (the equilibration's diagonal maps), which the exit test reads.
     if (scaled_) {
-      res_stat_ = 0.0;
-      for (int j = 0; j < nv_; ++j) res_stat_ = std::max(res_stat_, std::abs(rg_[j]) / equil_.d()[j]);
-      res_stat_ /= equil_.c();
-      res_eq_ = 0.0;
-      for (int e = 0; e < neq_; ++e) res_eq_ = std::max(res_eq_, std::abs(re_[e]) / equil_.ea()[e]);
+      res_.stat = 0.0;
+      for (int j = 0; j < nv_; ++j) res_.stat = std::max(res_.stat, std::abs(rg_[j]) / equil_.d()[j]);
+      res_.stat /= equil_.c();
+      res_.eq = 0.0;
+      for (int e = 0; e < neq_; ++e) res_.eq = std::max(res_.eq, std::abs(re_[e]) / equil_.ea()[e]);
       comp /= equil_.c();
     } else {
-      res_stat_ = nv_ > 0 ? rg_.template lpNorm<Eigen::Infinity>() : 0.0;
-      res_eq_ = neq_ > 0 ? re_.template lpNorm<Eigen::Infinity>() : 0.0;
+      res_.stat = nv_ > 0 ? rg_.template lpNorm<Eigen::Infinity>() : 0.0;
+      res_.eq = neq_ > 0 ? re_.template lpNorm<Eigen::Infinity>() : 0.0;
     }
-    res_ineq_ = ineq;
-    res_comp_ = comp;
+    res_.ineq = ineq;
+    res_.comp = comp;
     mu_ = num_sides_ > 0 ? sum / num_sides_ : 0.0;
     return mu_;
   }
@@ -376,16 +371,6 @@ class DenseIpm {
   void add_jt(const Problem& qp, const Y& y, G& g) const noexcept {
     g += y.head(nv_);
     if (nin_ > 0) g.noalias() += qp.C.transpose() * y.tail(nin_);
-  }
-
-  bool converged(double mu) const noexcept {
-    // speed_abs stops on mu as HPIPM does, and on stationarity too (as RiccatiIpm): shortened steps from a far
-    // warm start can reach a small mu away from stationarity.
-    if (settings_.abs_form)
-      return (scaled_ ? mu / equil_.c() : mu) <= settings_.tol_comp && res_eq_ <= settings_.tol_stat && res_ineq_ <= settings_.tol_stat &&
-             res_stat_ <= settings_.tol_stat && res_comp_ <= settings_.tol_comp;
-    return res_stat_ <= settings_.tol_stat && res_eq_ <= settings_.tol_eq && res_ineq_ <= settings_.tol_ineq &&
-           res_comp_ <= settings_.tol_comp;
   }
 
   // M = H + reg + Gamma terms (fixed variables decoupled), Cholesky; Schur complement of the equalities.
@@ -593,11 +578,11 @@ class DenseIpm {
     return Status::kDualInfeasible;
   }
 
-  bool looks_infeasible() const noexcept {
-    if (res_eq_ <= 1e-6 && res_ineq_ <= 1e-6) return false;
+  // The largest multiplier of a side that is a constraint (the divergence test's, diverging_multipliers).
+  double largest_multiplier() const noexcept {
     double lam_max = 0.0;
     for (int i = 0; i < 2 * nh_; ++i) lam_max = std::max(lam_max, mask_[i] * lam_[i]);
-    return !(lam_max < 1e6);
+    return lam_max;
   }
 
   void write_solution(const Problem& qp, Solution& sol) noexcept {
@@ -658,7 +643,8 @@ class DenseIpm {
   int num_sides_ = 0;
   bool schur_ok_ = true;
   double reg_ = 0.0, psd_reg_ = 0.0, scale_rows_ = 1.0, scale_rhs_ = 1.0;
-  double mu_ = 0.0, res_stat_ = 0.0, res_eq_ = 0.0, res_ineq_ = 0.0, res_comp_ = 0.0;
+  double mu_ = 0.0;
+  detail::IpmResidualNorms res_;
 };
 
 /// DenseIpm takes dense QPs (fully condensed MPC, WBC).

@@ -123,16 +123,16 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>>
   Status factor(SolveInfo& info) noexcept {
     const int n = red_.nf();
     double shift = std::max(0.0, settings_.eps_prox);
-    detail::DasChol c = detail::das_cholesky(red_.H, shift, n, settings_.chol_sing_rel, R_);
+    detail::CholResult c = detail::cholesky_upper_floored(red_.H, shift, n, settings_.chol_sing_rel, R_);
     ++info.factorizations;
-    if (c == detail::DasChol::kSingular && shift == 0.0 && settings_.eps_prox_auto > 0.0) {
+    if (c == detail::CholResult::kSingular && shift == 0.0 && settings_.eps_prox_auto > 0.0) {
       double dmax = 1.0;
       for (int j = 0; j < n; ++j) dmax = std::max(dmax, std::abs(red_.H(j, j)));
       shift = settings_.eps_prox_auto * dmax;
-      c = detail::das_cholesky(red_.H, shift, n, settings_.chol_sing_rel, R_);
+      c = detail::cholesky_upper_floored(red_.H, shift, n, settings_.chol_sing_rel, R_);
       ++info.factorizations;
     }
-    if (c != detail::DasChol::kOk) return Status::kNotConvex;
+    if (c != detail::CholResult::kOk) return Status::kNotConvex;
     eps_ = shift;
     return Status::kSolved;
   }
@@ -429,8 +429,8 @@ class DualActiveSet<DenseQp<NV, NEQ, NIN>>
   BigMat<NV, kCap> MwT_;  // normalised rows of M in W, as columns
   BigMat<kCap, kCap> L_;  // unit lower factor of M_W M_W'
   BigVec<kCap> D_, lam_, lam_star_, dW_, wnorm_, p_;
-  detail::DasIdx<kCap> ws_con_, ws_side_;
-  detail::DasIdx<kRows> active_;  // slot + 1 of each constraint in W, 0 when not
+  BigIntVec<kCap> ws_con_, ws_side_;
+  BigIntVec<kRows> active_;  // slot + 1 of each constraint in W, 0 when not
   int q_ = 0;
 };
 

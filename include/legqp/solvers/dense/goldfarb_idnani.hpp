@@ -127,13 +127,13 @@ class GoldfarbIdnani<DenseQp<NV, NEQ, NIN>>
     double dmax = 1.0;
     for (int j = 0; j < n; ++j) dmax = std::max(dmax, std::abs(red_.H(j, j)));
     double shift = settings_.regularization > 0.0 ? settings_.regularization * dmax : 0.0;
-    detail::DasChol c = detail::das_cholesky(red_.H, shift, n, settings_.chol_sing_rel, Rc_);
-    if (c == detail::DasChol::kSingular && shift == 0.0 && settings_.auto_regularization > 0.0) {
+    detail::CholResult c = detail::cholesky_upper_floored(red_.H, shift, n, settings_.chol_sing_rel, Rc_);
+    if (c == detail::CholResult::kSingular && shift == 0.0 && settings_.auto_regularization > 0.0) {
       shift = settings_.auto_regularization * dmax;
-      c = detail::das_cholesky(red_.H, shift, n, settings_.chol_sing_rel, Rc_);
+      c = detail::cholesky_upper_floored(red_.H, shift, n, settings_.chol_sing_rel, Rc_);
       ++info.factorizations;
     }
-    if (c != detail::DasChol::kOk) return Status::kNotConvex;
+    if (c != detail::CholResult::kOk) return Status::kNotConvex;
     for (int j = 0; j < n; ++j) {
       J0_.col(j).head(n).setZero();
       J0_(j, j) = 1.0;
@@ -378,8 +378,8 @@ class GoldfarbIdnani<DenseQp<NV, NEQ, NIN>>
   Settings settings_;
   BigMat<NV, NV> Rc_, J0_, J_, R_;  // Cholesky factor, its inverse, the working J and the active-set triangle
   BigVec<NV> np_, d_, z_, r_, w_, u_;
-  detail::DasIdx<NV> ws_con_, ws_dir_, ws_imm_;
-  detail::DasIdx<kRows> active_;
+  BigIntVec<NV> ws_con_, ws_dir_, ws_imm_;
+  BigIntVec<kRows> active_;
   int q_ = 0;
 };
 

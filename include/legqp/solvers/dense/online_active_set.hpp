@@ -127,12 +127,6 @@ struct OnlineActiveSetSettings {
   }
 };
 
-namespace detail {
-/// Integer vector storage of the active-set solver, fixed when small.
-template <int N>
-using OasIntVec = std::conditional_t<kFitsFixed<N, 1>, Eigen::Matrix<int, N, 1>, Eigen::VectorXi>;
-}  // namespace detail
-
 /// \brief Parametric online active-set solver over `DenseQp<NV, NEQ, NIN>` (qpOASES-class). See the file comment.
 ///
 /// Constraint "items" are numbered: [0, neq) equality rows, [neq, neq + nin) inequality rows, then the nv bounds.
@@ -1024,8 +1018,8 @@ class OnlineActiveSet {
   BigMat<NIN, NV> C_;
   BigVec<NV> x_, dx_, gc_, gt_, dg_, t1_, t2_, u_, w_, lam_, dlam_, rb_, xprev_, res_g_, rb_corr_, corr_x_, corr_l_;
   BigVec<NM> lc_, uc_, lt_, ut_, rv_, rdx_, rnorm_;
-  detail::OasIntVec<NM> st_, eqtype_;
-  detail::OasIntVec<NV> ws_;
+  BigIntVec<NM> st_, eqtype_;
+  BigIntVec<NV> ws_;
 };
 
 /// OnlineActiveSet takes dense QPs only.

@@ -93,12 +93,6 @@ struct ProxAlmSettings {
   double scaling_spread = 1e3;  ///< see scaling_rounds
 };
 
-namespace detail {
-/// Integer vector storage, fixed when small (active-set flags, row maps).
-template <int N>
-using AlmIntVec = std::conditional_t<kFitsFixed<N, 1>, Eigen::Matrix<int, N, 1>, Eigen::VectorXi>;
-}  // namespace detail
-
 /// \brief Proximal augmented-Lagrangian solver over `DenseQp<NV, NEQ, NIN>` (ProxQP-class).
 ///
 /// All memory is taken in the constructor; `solve()` does not allocate. Warm start: `WarmStart::kPrimalDual` starts
@@ -734,10 +728,10 @@ class ProxAlm {
   DenseKktWorkspace<NV, NEQ, NIN> kkt_ws_;
   bool primal_ = false, force_primal_dual_ = false, ata_ready_ = false;
   BigVec<NK> D_, work_, rhs_;
-  detail::AlmIntVec<NIN> act_, fact_act_, rowmap_;
-  detail::AlmIntVec<NV> actb_, fact_actb_;
+  BigIntVec<NIN> act_, fact_act_, rowmap_;
+  BigIntVec<NV> actb_, fact_actb_;
   BigVec<NB> bp_a_, bp_c0_, bp_c1_;
-  detail::AlmIntVec<NB> bp_i_;
+  BigIntVec<NB> bp_i_;
   DenseEquilibration<NV, NEQ, NIN> equil_;
   Solution ssol_;  // the iterate in the scaled space
 };

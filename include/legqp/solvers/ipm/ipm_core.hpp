@@ -1,8 +1,8 @@
 #pragma once
 /// \file ipm_core.hpp
 /// \brief Pieces shared by the interior-point solvers (RiccatiIpm, DenseIpm): the slack/multiplier
-/// bookkeeping of one block of constraint sides, the ratio test, the Mehrotra centring rule and a
-/// small Cholesky that tells an indefinite matrix from a merely singular one.
+/// bookkeeping of one block of constraint sides, the ratio test and the Mehrotra centring rule. Their
+/// factorisations are the kernel layer's (kernels/cholesky.hpp, kernels/triangular.hpp).
 ///
 /// Every inequality side i of a problem has a slack t_i >= 0 and a multiplier lam_i >= 0 with
 /// complementarity lam_i t_i = 0. A side whose `mask` entry is 0 is no constraint (an infinite bound,
@@ -16,127 +16,46 @@
 #include "legqp/core/status.hpp"
 #include "legqp/core/storage.hpp"
 #include "legqp/core/timer.hpp"
+#include "legqp/kernels/cholesky.hpp"
+#include "legqp/kernels/triangular.hpp"
 #include "legqp/solvers/ipm_settings.hpp"
 
 namespace legqp::detail {
 
-/// Outcome of a Cholesky attempt.
-enum class CholResult { kOk, kSingular, kIndefinite };
+/// The residual norms of an IPM iterate (infinity norms: stationarity, equalities, inequalities, and the largest
+/// complementarity product), as the exit test reads them.
+struct IpmResidualNorms {
+  double stat = 0.0, eq = 0.0, ineq = 0.0, comp = 0.0;
+};
 
-/// \brief In-place lower Cholesky of the leading n x n block of M (upper triangle left untouched).
-///
-/// Pivots below `-neg_tol * scale` mean the matrix is indefinite (not convex); pivots in
-/// [-neg_tol, tiny] * scale mean it is singular to working precision. `scale` is the largest diagonal
-/// entry (at least 1). On kOk the lower triangle holds L with M = L L'.
-template <class Derived>
-CholResult cholesky_lower(Eigen::MatrixBase<Derived>& M, Eigen::Index n, double neg_tol = 1e-9,
-                          double tiny = 1e-14) noexcept {
-  double scale = 1.0;
-  for (Eigen::Index j = 0; j < n; ++j) scale = std::max(scale, std::abs(M(j, j)));
-  for (Eigen::Index j = 0; j < n; ++j) {
-    double d = M(j, j);
-    for (Eigen::Index k = 0; k < j; ++k) d -= M(j, k) * M(j, k);
-    if (!(d > tiny * scale)) return d < -neg_tol * scale || std::isnan(d) ? CholResult::kIndefinite : CholResult::kSingular;
-    d = std::sqrt(d);
-    M(j, j) = d;
-    const double inv = 1.0 / d;
-    for (Eigen::Index i = j + 1; i < n; ++i) {
-      double s = M(i, j);
-      for (Eigen::Index k = 0; k < j; ++k) s -= M(i, k) * M(j, k);
-      M(i, j) = s * inv;
-    }
-  }
-  return CholResult::kOk;
+/// The exit test of both IPMs. The absolute form (speed_abs) stops on mu as HPIPM does, and on stationarity too:
+/// after shortened steps (a warm start far from the new solution) the iterate can reach a small mu away from
+/// stationarity. `mu` is in the units of tol_comp.
+inline bool ipm_converged(const IpmSettings& s, const IpmResidualNorms& r, double mu) noexcept {
+  if (s.abs_form)
+    return mu <= s.tol_comp && r.eq <= s.tol_stat && r.ineq <= s.tol_stat && r.stat <= s.tol_stat &&
+           r.comp <= s.tol_comp;
+  return r.stat <= s.tol_stat && r.eq <= s.tol_eq && r.ineq <= s.tol_ineq && r.comp <= s.tol_comp;
 }
 
-/// X <- L^{-1} X for the leading n x n lower factor L of `cholesky_lower` (plain loops: small fixed sizes).
-template <class ML, class MX>
-inline void solve_lower(const ML& L, MX& X, Eigen::Index n = -1) noexcept {
-  if (n < 0) n = L.rows();
-  for (Eigen::Index c = 0; c < X.cols(); ++c)
-    for (Eigen::Index i = 0; i < n; ++i) {
-      double s = X(i, c);
-      for (Eigen::Index k = 0; k < i; ++k) s -= L(i, k) * X(k, c);
-      X(i, c) = s / L(i, i);
-    }
+/// Starts one side: slack t = max(slack, tmin); multiplier lam = mu0 / t (HPIPM's cold rule), or the kept one
+/// floored at tmin (`keep_dual`). A masked side (mask 0) is no constraint: t = 1, lam = 0.
+inline void init_side(double mask, double& t, double& lam, double slack, double tmin, double mu0,
+                      bool keep_dual) noexcept {
+  if (mask == 0.0) {
+    t = 1.0;
+    lam = 0.0;
+    return;
+  }
+  t = std::max(slack, tmin);
+  lam = keep_dual ? std::max(lam, tmin) : mu0 / t;
 }
 
-/// x <- L^{-T} x for the leading n x n lower factor L.
-template <class ML, class V>
-inline void solve_lower_transpose(const ML& L, V& x, Eigen::Index n = -1) noexcept {
-  if (n < 0) n = L.rows();
-  // n never exceeds a fixed x's size; saying so keeps GCC's -Warray-bounds quiet on 1-element vectors.
-  if constexpr (V::SizeAtCompileTime != Eigen::Dynamic) n = std::min<Eigen::Index>(n, V::SizeAtCompileTime);
-  for (Eigen::Index i = n - 1; i >= 0; --i) {
-    double s = x[i];
-    for (Eigen::Index k = i + 1; k < n; ++k) s -= L(k, i) * x[k];
-    x[i] = s / L(i, i);
-  }
-}
-
-/// x <- L^{-1} x with the reciprocals of L's diagonal given (`dinv`): the solves of an interior-point iteration
-/// share one factor, so its divisions, a dependent chain down the triangle, are done once per factorisation.
-template <class ML, class D, class V>
-inline void solve_lower_dinv(const ML& L, const D& dinv, V& x, Eigen::Index n) noexcept {
-  for (Eigen::Index i = 0; i < n; ++i) {
-    double s = x[i];
-    for (Eigen::Index k = 0; k < i; ++k) s -= L(i, k) * x[k];
-    x[i] = s * dinv[i];
-  }
-}
-
-/// x <- L^{-T} x with the reciprocals of L's diagonal given (see `solve_lower_dinv`).
-template <class ML, class D, class V>
-inline void solve_lower_transpose_dinv(const ML& L, const D& dinv, V& x, Eigen::Index n) noexcept {
-  if constexpr (V::SizeAtCompileTime != Eigen::Dynamic) n = std::min<Eigen::Index>(n, V::SizeAtCompileTime);
-  for (Eigen::Index i = n - 1; i >= 0; --i) {
-    double s = x[i];
-    for (Eigen::Index k = i + 1; k < n; ++k) s -= L(k, i) * x[k];
-    x[i] = s * dinv[i];
-  }
-}
-
-/// \brief Right-looking lower Cholesky of the leading n x n block, column by column (vectorised axpys, no
-/// temporaries: suitable for large heap matrices). Same pivot classification as `cholesky_lower`.
-template <class Derived>
-CholResult cholesky_lower_cols(Eigen::MatrixBase<Derived>& M, Eigen::Index n, double neg_tol = 1e-9,
-                               double tiny = 1e-14) noexcept {
-  double scale = 1.0;
-  for (Eigen::Index j = 0; j < n; ++j) scale = std::max(scale, std::abs(M(j, j)));
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const double d = M(j, j);
-    if (!(d > tiny * scale)) return d < -neg_tol * scale || std::isnan(d) ? CholResult::kIndefinite : CholResult::kSingular;
-    const double l = std::sqrt(d);
-    M(j, j) = l;
-    const Eigen::Index m = n - j - 1;
-    if (m == 0) break;
-    M.col(j).segment(j + 1, m) *= 1.0 / l;
-    for (Eigen::Index k = j + 1; k < n; ++k) {
-      const double f = M(k, j);
-      if (f != 0.0) M.col(k).segment(k, n - k) -= f * M.col(j).segment(k, n - k);
-    }
-  }
-  return CholResult::kOk;
-}
-
-/// x <- L^{-1} x, column-oriented (for large factors).
-template <class ML, class V>
-inline void solve_lower_cols(const ML& L, Eigen::Index n, V&& x) noexcept {
-  for (Eigen::Index k = 0; k < n; ++k) {
-    x[k] /= L(k, k);
-    const double f = x[k];
-    if (f != 0.0 && k + 1 < n) x.segment(k + 1, n - k - 1) -= f * L.col(k).segment(k + 1, n - k - 1);
-  }
-}
-
-/// x <- L^{-T} x, using dot products down the columns of L (for large factors).
-template <class ML, class V>
-inline void solve_lower_transpose_cols(const ML& L, Eigen::Index n, V&& x) noexcept {
-  for (Eigen::Index i = n - 1; i >= 0; --i) {
-    double s = x[i];
-    if (i + 1 < n) s -= L.col(i).segment(i + 1, n - i - 1).dot(x.segment(i + 1, n - i - 1));
-    x[i] = s / L(i, i);
-  }
+/// Diverging multipliers (the largest unmasked one, `lam_max`, at 1e6 or more) while the primal residual stalls
+/// above 1e-6: the constraints contradict each other. Read after a solve that did not converge.
+inline bool diverging_multipliers(const IpmResidualNorms& r, double lam_max) noexcept {
+  if (r.eq <= 1e-6 && r.ineq <= 1e-6) return false;
+  return !(lam_max < 1e6);
 }
 
 /// Largest alpha in (0, 1] with v + alpha dv >= 0 on the unmasked entries.

@@ -20,6 +20,7 @@
 #include "legqp/core/status.hpp"
 #include "legqp/core/storage.hpp"
 #include "legqp/core/timer.hpp"
+#include "legqp/kernels/gemm.hpp"
 #include "legqp/qp/ocp_qp.hpp"
 #include "legqp/solvers/admm/admm_common.hpp"
 #include "legqp/solvers/admm_settings.hpp"
@@ -49,22 +50,6 @@ template <class D, class M, class VR, class VC>
 inline void scale_block(D& dst, double f, const VR& rs, const M& src, const VC& cs) noexcept {
   for (Eigen::Index j = 0; j < src.cols(); ++j)
     for (Eigen::Index i = 0; i < src.rows(); ++i) dst(i, j) = f * rs[i] * cs[j] * src(i, j);
-}
-template <class X>
-inline constexpr bool kFixedExpr = X::RowsAtCompileTime != Eigen::Dynamic && X::ColsAtCompileTime != Eigen::Dynamic;
-// dst += lhs * rhs, any of whose sizes may be 0 (then there is nothing to add). Fixed blocks keep Eigen's fixed
-// product; a matrix-matrix product with a heap operand is coefficient-based (lazyProduct), because Eigen's GEMM
-// takes its blocking workspace from the heap for dynamic sizes. Matrix-vector products use GEMV, whose scratch
-// is on the stack.
-template <class Dst, class L, class R>
-inline void mul_add(Dst&& dst, const L& lhs, const R& rhs) noexcept {
-  using D = std::remove_cv_t<std::remove_reference_t<Dst>>;
-  if constexpr (L::RowsAtCompileTime != 0 && L::ColsAtCompileTime != 0 && R::ColsAtCompileTime != 0) {
-    if constexpr (R::ColsAtCompileTime == 1 || (kFixedExpr<D> && kFixedExpr<L> && kFixedExpr<R>))
-      dst.noalias() += lhs * rhs;
-    else
-      dst.noalias() += lhs.lazyProduct(rhs);
-  }
 }
 template <class V>
 inline double inf_norm(const V& v) noexcept {
@@ -224,9 +209,6 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
   static constexpr double kRefineTol = 1e-10;   // scaled KKT residual at which refinement stops early
   static constexpr double kRefineStall = 0.95;  // and the per-step decrease below which it stops paying
 
-  template <class T>
-  using Plain = std::remove_cv_t<std::remove_reference_t<T>>;
-
   friend struct detail::admm::Driver;
 
   bool inputs_ok(const Problem& qp, const Solution&) const noexcept { return validate(qp) == DataCheck::kValid; }
@@ -267,7 +249,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
     bool ok = true;
     for_each_stage(
         [&](int k, auto& w) {
-          using W = Plain<decltype(w)>;
+          using W = std::remove_cvref_t<decltype(w)>;
           constexpr int nx = W::nx, nu = W::nu, n = nx + nu;
           if constexpr (n > 0 && W::nh_big == 0) {
             Mat<n, n> H;
@@ -323,7 +305,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
       // Column norms of the scaled [P; A] and row norms of the scaled A.
       for_each_stage(
           [&](int k, auto& w) {
-            using W = Plain<decltype(w)>;
+            using W = std::remove_cvref_t<decltype(w)>;
             constexpr int nbu = W::nbu, nbx = W::nbx, ng = W::ng;
             w.ncu.setZero();
             w.ncx.setZero();
@@ -382,7 +364,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
       int count = 0;
       for_each_stage(
           [&](int k, auto& w, const auto& st) {
-            using W = Plain<decltype(w)>;
+            using W = std::remove_cvref_t<decltype(w)>;
             w.ncu.setZero();
             w.ncx.setZero();
             detail::fold_scaled_cols(w.R0, c_, w.du, w.du, w.ncu);
@@ -407,7 +389,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
   void scale_matrices() noexcept {
     for_each_stage(
         [&](int, auto& w) {
-          using W = Plain<decltype(w)>;
+          using W = std::remove_cvref_t<decltype(w)>;
           constexpr int nbu = W::nbu, nbx = W::nbx, ng = W::ng;
           detail::scale_block(w.R, c_, w.du, w.R0, w.du);
           detail::scale_block(w.S, c_, w.du, w.S0, w.dx);
@@ -438,7 +420,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
     bool changed = false;
     for_each_stage(
         [&](int, auto& w, const auto& st) {
-          using W = Plain<decltype(w)>;
+          using W = std::remove_cvref_t<decltype(w)>;
           constexpr int nbu = W::nbu, nbx = W::nbx, ng = W::ng;
           w.r = c_ * w.du.cwiseProduct(st.r);
           w.q = c_ * w.dx.cwiseProduct(st.q);
@@ -503,9 +485,9 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
       const Vec<ng> wg = wt.template tail<ng>();
       w.WD.noalias() = wg.asDiagonal() * w.D;
       w.WC.noalias() = wg.asDiagonal() * w.C;
-      detail::mul_add(Ru, w.D.transpose(), w.WD);
-      detail::mul_add(Sx, w.WD.transpose(), w.C);
-      detail::mul_add(Qx, w.C.transpose(), w.WC);
+      detail::gemm_add_blocked(Ru, w.D.transpose(), w.WD);
+      detail::gemm_add_blocked(Sx, w.WD.transpose(), w.C);
+      detail::gemm_add_blocked(Qx, w.C.transpose(), w.WC);
     }
   }
 
@@ -541,7 +523,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
     bool ok = true;
     {
       auto& w = w_.terminal();
-      using W = Plain<decltype(w)>;
+      using W = std::remove_cvref_t<decltype(w)>;
       Mat<W::nx, W::nx> Qx;
       stage_hessian(w, for_polish ? w.rho_p : w.rho, sigma, Qx);
       F.terminal().P = Qx;
@@ -551,20 +533,20 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
           auto& w = std::get<0>(cur);
           auto& f = std::get<1>(cur);
           const auto& fn = std::get<1>(nxt);
-          using W = Plain<decltype(w)>;
+          using W = std::remove_cvref_t<decltype(w)>;
           constexpr int nu = W::nu, nx = W::nx;
           Mat<nx, nx> Qx;
           stage_hessian(w, for_polish ? w.rho_p : w.rho, sigma, Qx);
           Mat<W::nx_next, nx> PA = Mat<W::nx_next, nx>::Zero();
-          detail::mul_add(PA, fn.P, w.A);
+          detail::gemm_add_blocked(PA, fn.P, w.A);
           Mat<nx, nx> Pk = Qx;
-          detail::mul_add(Pk, w.A.transpose(), PA);
+          detail::gemm_add_blocked(Pk, w.A.transpose(), PA);
           if constexpr (nu > 0) {
             // Rb = Ru + B'PB and Sb = Sx + B'PA, accumulated in place.
             w.BP.setZero();
-            detail::mul_add(w.BP, w.B.transpose(), fn.P);
-            detail::mul_add(w.Ru, w.BP, w.B);
-            detail::mul_add(w.Sx, w.BP, w.A);
+            detail::gemm_add_blocked(w.BP, w.B.transpose(), fn.P);
+            detail::gemm_add_blocked(w.Ru, w.BP, w.B);
+            detail::gemm_add_blocked(w.Sx, w.BP, w.A);
             if (!factor_inputs(f, w.Ru)) {
               ok = false;
               return;
@@ -572,7 +554,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
             f.K = w.Sx;
             solve_inputs(f, f.K);
             f.K = -f.K;
-            detail::mul_add(Pk, w.Sx.transpose(), f.K);
+            detail::gemm_add_blocked(Pk, w.Sx.transpose(), f.K);
           }
           f.P = 0.5 * (Pk + Pk.transpose());
         },
@@ -604,18 +586,18 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
           auto& w = std::get<0>(cur);
           auto& f = std::get<1>(cur);
           const auto& fn = std::get<1>(nxt);
-          using W = Plain<decltype(w)>;
+          using W = std::remove_cvref_t<decltype(w)>;
           Vec<W::nx_next> h = fn.p;
-          detail::mul_add(h, fn.P, w.bt);
+          detail::gemm_add_blocked(h, fn.P, w.bt);
           f.p = w.gx;
-          detail::mul_add(f.p, w.A.transpose(), h);
+          detail::gemm_add_blocked(f.p, w.A.transpose(), h);
           if constexpr (W::nu > 0) {
             Vec<W::nu> rb = w.gu;
-            detail::mul_add(rb, w.B.transpose(), h);
+            detail::gemm_add_blocked(rb, w.B.transpose(), h);
             f.kv = rb;
             solve_inputs(f, f.kv);
             f.kv = -f.kv;
-            detail::mul_add(f.p, f.K.transpose(), rb);
+            detail::gemm_add_blocked(f.p, f.K.transpose(), rb);
           }
         },
         w_, F);
@@ -627,13 +609,13 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
           auto& wn = std::get<0>(nxt);
           const auto& fn = std::get<1>(nxt);
           w.ut = f.kv;
-          detail::mul_add(w.ut, f.K, w.xt);
+          detail::gemm_add_blocked(w.ut, f.K, w.xt);
           wn.xt = w.bt;
-          detail::mul_add(wn.xt, w.A, w.xt);
-          detail::mul_add(wn.xt, w.B, w.ut);
+          detail::gemm_add_blocked(wn.xt, w.A, w.xt);
+          detail::gemm_add_blocked(wn.xt, w.B, w.ut);
           if constexpr (WithPi) {
             w.pi = fn.p;
-            detail::mul_add(w.pi, fn.P, wn.xt);
+            detail::gemm_add_blocked(w.pi, fn.P, wn.xt);
           }
         },
         w_, F);
@@ -650,8 +632,8 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
     if constexpr (ng > 0) {
       auto g = out.template tail<ng>();
       g.setZero();
-      detail::mul_add(g, w.C, x);
-      detail::mul_add(g, w.D, u);
+      detail::gemm_add_blocked(g, w.C, x);
+      detail::gemm_add_blocked(g, w.D, u);
     }
   }
 
@@ -663,8 +645,8 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
     for (int i = 0; i < nbx; ++i) gx[w.idxbx[i]] += scale * w.abx[i] * v[nbu + i];
     if constexpr (ng > 0) {
       const Vec<ng> vg = scale * v.template tail<ng>();
-      detail::mul_add(gu, w.D.transpose(), vg);
-      detail::mul_add(gx, w.C.transpose(), vg);
+      detail::gemm_add_blocked(gu, w.D.transpose(), vg);
+      detail::gemm_add_blocked(gx, w.C.transpose(), vg);
     }
   }
 
@@ -673,7 +655,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
   void initialise(const Solution& sol, WarmStart ws) noexcept {
     for_each_stage(
         [&](int k, auto& w, const auto& ss) {
-          using W = Plain<decltype(w)>;
+          using W = std::remove_cvref_t<decltype(w)>;
           constexpr int nbu = W::nbu, nbx = W::nbx, ng = W::ng;
           if (ws == WarmStart::kNone) {
             w.x.setZero();
@@ -740,16 +722,16 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
           auto& w = std::get<0>(cur);
           const auto& wn = std::get<0>(nxt);
           w.pi = wn.gx;
-          detail::mul_add(w.pi, wn.A.transpose(), wn.pi);
+          detail::gemm_add_blocked(w.pi, wn.A.transpose(), wn.pi);
         },
         w_);
     double res = 0.0;
     sres = 0.0;
     for_each_stage(
         [&](int, auto& w) {
-          using W = Plain<decltype(w)>;
+          using W = std::remove_cvref_t<decltype(w)>;
           Vec<W::nu> ru = w.gu;
-          detail::mul_add(ru, w.B.transpose(), w.pi);
+          detail::gemm_add_blocked(ru, w.B.transpose(), w.pi);
           for (int i = 0; i < W::nu; ++i) {
             sres = std::max(sres, std::abs(ru[i]));
             res = std::max(res, std::abs(ru[i]) / w.du[i]);
@@ -765,7 +747,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
     double px = 0, spx = 0, aty = 0, saty = 0, qn = 0, sqn = 0;
     for_each_stage(
         [&](int k, auto& w) {
-          using W = Plain<decltype(w)>;
+          using W = std::remove_cvref_t<decltype(w)>;
           constexpr int nu = W::nu, nx = W::nx;
           rows_apply(w, w.u, w.x, w.cx);
           for (int i = 0; i < W::m; ++i) {
@@ -777,11 +759,11 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
             r.prim_norm = std::max(r.prim_norm, n / w.e[i]);
           }
           Vec<nu> pu = Vec<nu>::Zero();
-          detail::mul_add(pu, w.R, w.u);
-          detail::mul_add(pu, w.S, w.x);
+          detail::gemm_add_blocked(pu, w.R, w.u);
+          detail::gemm_add_blocked(pu, w.S, w.x);
           Vec<nx> pxk = Vec<nx>::Zero();
-          detail::mul_add(pxk, w.Q, w.x);
-          detail::mul_add(pxk, w.S.transpose(), w.u);
+          detail::gemm_add_blocked(pxk, w.Q, w.x);
+          detail::gemm_add_blocked(pxk, w.S.transpose(), w.u);
           Vec<nu> cu = Vec<nu>::Zero();
           Vec<nx> cxk = Vec<nx>::Zero();
           rows_apply_t(w, w.y, 1.0, cu, cxk);
@@ -820,23 +802,23 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
     double gap = 0.0, wpw = 0.0, qw = 0.0;
     for_each_stage(
         [&](int k, auto& w) {
-          using W = Plain<decltype(w)>;
+          using W = std::remove_cvref_t<decltype(w)>;
           Vec<W::nu> ru = w.gu;
-          detail::mul_add(ru, w.B.transpose(), w.pi);
+          detail::gemm_add_blocked(ru, w.B.transpose(), w.pi);
           gap += ru.dot(w.u);
           gap += w.y.dot(w.z - w.cx);
           Vec<W::nu> pu = Vec<W::nu>::Zero();
-          detail::mul_add(pu, w.R, w.u);
+          detail::gemm_add_blocked(pu, w.R, w.u);
           wpw += w.u.dot(pu);
           qw += w.r.dot(w.u);
           if (k > 0) {
             Vec<W::nx> pxk = Vec<W::nx>::Zero();
-            detail::mul_add(pxk, w.Q, w.x);
-            detail::mul_add(pu.setZero(), w.S, w.x);
+            detail::gemm_add_blocked(pxk, w.Q, w.x);
+            detail::gemm_add_blocked(pu.setZero(), w.S, w.x);
             wpw += w.x.dot(pxk) + 2.0 * w.u.dot(pu);
             qw += w.q.dot(w.x);
           } else if constexpr (W::nx > 0) {  // x_0 is data: S_0 x_0 is a linear term
-            detail::mul_add(pu.setZero(), w.S, w.x);
+            detail::gemm_add_blocked(pu.setZero(), w.S, w.x);
             qw += w.u.dot(pu);
           }
         },
@@ -846,8 +828,8 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
           auto& w = std::get<0>(cur);
           const auto& wn = std::get<0>(nxt);
           auto defect = (w.b - wn.x).eval();  // A x + B u + b - x_next
-          detail::mul_add(defect, w.A, w.x);
-          detail::mul_add(defect, w.B, w.u);
+          detail::gemm_add_blocked(defect, w.A, w.x);
+          detail::gemm_add_blocked(defect, w.B, w.u);
           gap -= w.pi.dot(defect);
         },
         w_);
@@ -862,7 +844,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
     double norm = 0.0, support = 0.0;
     for_each_stage(
         [&](int k, auto& w) {
-          using W = Plain<decltype(w)>;
+          using W = std::remove_cvref_t<decltype(w)>;
           for (int i = 0; i < W::m; ++i) {
             w.tmp[i] = detail::admm::project_certificate(w.dy[i], w.lo[i], w.hi[i]);
             norm = std::max(norm, std::abs(w.tmp[i]) * w.e[i]);
@@ -874,7 +856,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
           if (k == 0) {  // x_0 is data: its part of the rows shifts the bounds
             if constexpr (W::ng > 0 && W::nx > 0) {
               Vec<W::ng> c0 = Vec<W::ng>::Zero();
-              detail::mul_add(c0, w.C, w.x);
+              detail::gemm_add_blocked(c0, w.C, w.x);
               support -= c0.dot(w.tmp.template tail<W::ng>());
             }
           }
@@ -888,10 +870,10 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
           auto& w = std::get<0>(cur);
           support -= w.b.dot(w.pi);
           if (k == 0) {
-            using W = Plain<decltype(w)>;
+            using W = std::remove_cvref_t<decltype(w)>;
             if constexpr (W::nx > 0) {
               Vec<W::nx_next> a0 = Vec<W::nx_next>::Zero();
-              detail::mul_add(a0, w.A, w.x);
+              detail::gemm_add_blocked(a0, w.A, w.x);
               support -= a0.dot(w.pi);
             }
           }
@@ -906,7 +888,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
     double norm = 0.0, qdx = 0.0, pdx = 0.0;
     for_each_stage(
         [&](int k, auto& w) {
-          using W = Plain<decltype(w)>;
+          using W = std::remove_cvref_t<decltype(w)>;
           const Vec<W::nu> du = w.u - w.u_prev;
           Vec<W::nx> dxk = w.x - w.x_prev;
           if (k == 0) dxk.setZero();
@@ -914,11 +896,11 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
           for (int i = 0; i < W::nx; ++i) norm = std::max(norm, std::abs(dxk[i]) * w.dx[i]);
           qdx += w.r.dot(du) + w.q.dot(dxk);
           Vec<W::nu> pu = Vec<W::nu>::Zero();
-          detail::mul_add(pu, w.R, du);
-          detail::mul_add(pu, w.S, dxk);
+          detail::gemm_add_blocked(pu, w.R, du);
+          detail::gemm_add_blocked(pu, w.S, dxk);
           Vec<W::nx> pxk = Vec<W::nx>::Zero();
-          detail::mul_add(pxk, w.Q, dxk);
-          detail::mul_add(pxk, w.S.transpose(), du);
+          detail::gemm_add_blocked(pxk, w.Q, dxk);
+          detail::gemm_add_blocked(pxk, w.S.transpose(), du);
           for (int i = 0; i < W::nu; ++i) pdx = std::max(pdx, std::abs(pu[i]) / w.du[i]);
           if (k > 0)
             for (int i = 0; i < W::nx; ++i) pdx = std::max(pdx, std::abs(pxk[i]) / w.dx[i]);
@@ -945,11 +927,11 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
     for_each_stage(
         [&](int, auto& w) {
           w.gu = w.r;
-          detail::mul_add(w.gu, w.R, w.u);
-          detail::mul_add(w.gu, w.S, w.x);
+          detail::gemm_add_blocked(w.gu, w.R, w.u);
+          detail::gemm_add_blocked(w.gu, w.S, w.x);
           w.gx = w.q;
-          detail::mul_add(w.gx, w.Q, w.x);
-          detail::mul_add(w.gx, w.S.transpose(), w.u);
+          detail::gemm_add_blocked(w.gx, w.Q, w.x);
+          detail::gemm_add_blocked(w.gx, w.S.transpose(), w.u);
           rows_apply_t(w, w.y, 1.0, w.gu, w.gx);
         },
         w_);
@@ -957,8 +939,8 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
         [&](int, auto cur, auto nxt) {
           auto& w = std::get<0>(cur);
           auto& wn = std::get<0>(nxt);
-          detail::mul_add(w.gu, w.B.transpose(), w.pip);
-          detail::mul_add(w.gx, w.A.transpose(), w.pip);
+          detail::gemm_add_blocked(w.gu, w.B.transpose(), w.pip);
+          detail::gemm_add_blocked(w.gx, w.A.transpose(), w.pip);
           wn.gx -= w.pip;
         },
         w_);
@@ -1042,8 +1024,8 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
               auto& w = std::get<0>(cur);
               const auto& wn = std::get<0>(nxt);
               w.bt = w.b - wn.x;
-              detail::mul_add(w.bt, w.A, w.x);
-              detail::mul_add(w.bt, w.B, w.u);
+              detail::gemm_add_blocked(w.bt, w.A, w.x);
+              detail::gemm_add_blocked(w.bt, w.B, w.u);
             },
             w_);
         riccati_solve<true>(fac_pol_, Vec<nx0>::Zero().eval());
@@ -1122,7 +1104,7 @@ class OcpAdmm<OcpQp<Layout>> : public detail::admm::SolverState {
     residuals();  // gradient and pi of the final point
     for_each_stage(
         [&](int k, const auto& w, auto& ss) {
-          using W = Plain<decltype(w)>;
+          using W = std::remove_cvref_t<decltype(w)>;
           constexpr int nbu = W::nbu, nbx = W::nbx;
           ss.u = w.du.cwiseProduct(w.u);
           ss.x = w.dx.cwiseProduct(w.x);

@@ -156,7 +156,7 @@ class DasDriver {
   DenseKktWorkspace<NV, NEQ, NIN> kkt_ws_;
   BigVec<NV> x_, xc_, dxp_, geff_, work_;  // point, proximal centre, step, effective gradient, scratch
   BigVec<das_add(NV, 1)> keep_mu_;
-  DasIdx<das_add(NV, 1)> keep_con_, keep_side_;
+  BigIntVec<das_add(NV, 1)> keep_con_, keep_side_;
   int nkeep_ = 0, iters_ = 0;
   double eps_ = 0.0;  // proximal / regularisation shift in use
   bool factored_ = false, factors_valid_ = false, has_kept_ = false;

@@ -1,8 +1,8 @@
 #pragma once
 /// \file das_reduced_qp.hpp
 /// \brief Front end shared by the dual active-set solvers (DualActiveSet, GoldfarbIdnani): the DenseQp with its
-/// fixed variables (lb == ub) substituted out, one indexing of every constraint row, the most-violated-row scan,
-/// the Cholesky factorisation with a singularity test, and the expansion of a reduced solution.
+/// fixed variables (lb == ub) substituted out, one indexing of every constraint row, the most-violated-row scan
+/// and the expansion of a reduced solution.
 ///
 /// Eliminating fixed variables up front (as DAQP's quadprog front end does) shrinks the factorisation to the free
 /// variables: the fully condensed MPC fixes half its inputs. All storage is sized once in the constructor.
@@ -14,16 +14,13 @@
 
 #include "legqp/core/numeric.hpp"
 #include "legqp/core/storage.hpp"
+#include "legqp/kernels/cholesky.hpp"
 #include "legqp/qp/dense_qp.hpp"
 
 namespace legqp::detail {
 
 /// a + b, Dynamic if either is.
 constexpr int das_add(int a, int b) noexcept { return (a == Dynamic || b == Dynamic) ? Dynamic : a + b; }
-
-/// Integer vector: fixed-size when small, heap-allocated once otherwise.
-template <int N>
-using DasIdx = std::conditional_t<kFitsFixed<N, 1>, Eigen::Matrix<int, N, 1>, Eigen::VectorXi>;
 
 template <class V>
 void das_allocate_idx(V& v, Eigen::Index n) {
@@ -33,36 +30,6 @@ void das_allocate_idx(V& v, Eigen::Index n) {
 
 /// Side of a constraint held in a working set.
 enum class DasSide : signed char { kNone = 0, kLower = -1, kUpper = 1, kEqual = 2 };
-
-/// Result of the Cholesky factorisation H = R'R.
-enum class DasChol : unsigned char { kOk, kSingular, kIndefinite };
-
-/// \brief Upper Cholesky factor R (H = R'R) of the leading n x n block of `H` (+ shift I), written to `R`.
-/// Returns kSingular when a pivot falls below `sing_rel * max(1, max H_ii)` but not below minus that, kIndefinite
-/// when it is clearly negative. No allocation: column dot products on fixed storage.
-template <class MH, class MR>
-DasChol das_cholesky(const MH& H, double shift, int n, double sing_rel, MR& R) noexcept {
-  double dmax = 1.0;
-  for (int j = 0; j < n; ++j) dmax = std::max(dmax, std::abs(H(j, j)) + shift);
-  const double thr = sing_rel * dmax;
-  DasChol result = DasChol::kOk;
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < j; ++i) {
-      const double s = H(i, j) - R.col(i).head(i).dot(R.col(j).head(i));
-      R(i, j) = s / R(i, i);
-    }
-    const double p = H(j, j) + shift - R.col(j).head(j).squaredNorm();
-    if (p < -thr) return DasChol::kIndefinite;
-    if (p <= thr) {
-      result = DasChol::kSingular;
-      R(j, j) = std::sqrt(thr);  // keeps going so that an indefinite block further down is still seen
-    } else {
-      R(j, j) = std::sqrt(p);
-    }
-    R.col(j).tail(R.rows() - j - 1).setZero();
-  }
-  return result;
-}
 
 /// \brief The DenseQp with fixed variables substituted out, and the constraint indexing both solvers use:
 /// index i in [0, neq) is an equality row, [neq, neq + nin) an inequality row, [neq + nin, neq + nin + nf) the
@@ -391,7 +358,7 @@ class DasReducedQp {
   BigVec<NEQ> inv_norm_eq_;
   BigVec<NIN> inv_norm_in_;
   BigVec<NV> scratch_;
-  DasIdx<NV> free_, fixed_mask_, reduced_of_;
+  BigIntVec<NV> free_, fixed_mask_, reduced_of_;
 };
 
 }  // namespace legqp::detail
