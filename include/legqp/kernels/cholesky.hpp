@@ -5,6 +5,8 @@
 /// active-set solvers take. All classify a failed pivot the same way: clearly negative (the matrix is not
 /// positive semidefinite) or merely singular to working precision. No allocation: they write only to the
 /// storage given.
+/// Also the online active set's two: its in-place upper factor of the projected Hessian, whose zero pivots a
+/// caller's policy handles (regularisation, negative-curvature test), and its whole-H semidefiniteness test.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -15,6 +17,19 @@ namespace legqp::detail {
 /// Outcome of a Cholesky attempt.
 enum class CholResult { kOk, kSingular, kIndefinite };
 
+/// The scale the pivots are judged against: the largest diagonal magnitude of the leading n x n block, at least 1.
+template <class M>
+double pivot_scale(const M& m, Eigen::Index n) noexcept {
+  double scale = 1.0;
+  for (Eigen::Index j = 0; j < n; ++j) scale = std::max(scale, std::abs(m(j, j)));
+  return scale;
+}
+
+/// A pivot d that is no pivot (at most tiny * scale): kIndefinite below -neg_tol * scale or NaN, else kSingular.
+inline CholResult failed_pivot(double d, double scale, double neg_tol) noexcept {
+  return d < -neg_tol * scale || std::isnan(d) ? CholResult::kIndefinite : CholResult::kSingular;
+}
+
 /// \brief In-place lower Cholesky of the leading n x n block of M (upper triangle left untouched).
 ///
 /// Pivots below `-neg_tol * scale` mean the matrix is indefinite (not convex); pivots in
@@ -23,12 +38,11 @@ enum class CholResult { kOk, kSingular, kIndefinite };
 template <class Derived>
 CholResult cholesky_lower(Eigen::MatrixBase<Derived>& M, Eigen::Index n, double neg_tol = 1e-9,
                           double tiny = 1e-14) noexcept {
-  double scale = 1.0;
-  for (Eigen::Index j = 0; j < n; ++j) scale = std::max(scale, std::abs(M(j, j)));
+  const double scale = pivot_scale(M, n);
   for (Eigen::Index j = 0; j < n; ++j) {
     double d = M(j, j);
     for (Eigen::Index k = 0; k < j; ++k) d -= M(j, k) * M(j, k);
-    if (!(d > tiny * scale)) return d < -neg_tol * scale || std::isnan(d) ? CholResult::kIndefinite : CholResult::kSingular;
+    if (!(d > tiny * scale)) return failed_pivot(d, scale, neg_tol);
     d = std::sqrt(d);
     M(j, j) = d;
     const double inv = 1.0 / d;
@@ -46,11 +60,10 @@ CholResult cholesky_lower(Eigen::MatrixBase<Derived>& M, Eigen::Index n, double 
 template <class Derived>
 CholResult cholesky_lower_cols(Eigen::MatrixBase<Derived>& M, Eigen::Index n, double neg_tol = 1e-9,
                                double tiny = 1e-14) noexcept {
-  double scale = 1.0;
-  for (Eigen::Index j = 0; j < n; ++j) scale = std::max(scale, std::abs(M(j, j)));
+  const double scale = pivot_scale(M, n);
   for (Eigen::Index j = 0; j < n; ++j) {
     const double d = M(j, j);
-    if (!(d > tiny * scale)) return d < -neg_tol * scale || std::isnan(d) ? CholResult::kIndefinite : CholResult::kSingular;
+    if (!(d > tiny * scale)) return failed_pivot(d, scale, neg_tol);
     const double l = std::sqrt(d);
     M(j, j) = l;
     const Eigen::Index m = n - j - 1;
@@ -87,6 +100,64 @@ CholResult cholesky_upper_floored(const MH& H, double shift, int n, double sing_
       R(j, j) = std::sqrt(p);
     }
     R.col(j).tail(R.rows() - j - 1).setZero();
+  }
+  return result;
+}
+
+/// \brief In-place upper Cholesky R'R = M of the leading n x n block of `R`, whose upper triangle (diagonal
+/// included) holds M on entry; below the diagonal, each factored column is zeroed down to `R.rows()`.
+///
+/// Row-oriented: row j is reduced by one product with the rows above it, then scaled by its pivot. A pivot d
+/// not above `tol` goes to `pivot(d)` (the caller's policy: a regularisation, a negative-curvature test), which
+/// returns kOk with d replaced by the pivot to use, or the result to stop with (R then holds a partial factor).
+/// The online active set's factor of its projected Hessian Z'HZ. No allocation.
+template <class MR, class PivotPolicy>
+CholResult cholesky_upper_inplace(MR& R, int n, double tol, PivotPolicy&& pivot) noexcept {
+  for (int j = 0; j < n; ++j) {
+    double d = R(j, j);
+    if (j > 0) d -= R.col(j).head(j).squaredNorm();
+    if (!(d > tol)) {
+      const CholResult r = pivot(d);
+      if (r != CholResult::kOk) return r;
+    }
+    d = std::sqrt(d);
+    R(j, j) = d;
+    const int rest = n - j - 1;
+    if (rest > 0) {
+      if (j > 0) R.row(j).segment(j + 1, rest).noalias() -= R.col(j).head(j).transpose() * R.block(0, j + 1, j, rest);
+      R.row(j).segment(j + 1, rest) /= d;
+    }
+    R.col(j).segment(j + 1, R.rows() - j - 1).setZero();
+  }
+  return CholResult::kOk;
+}
+
+/// \brief Positive-semidefiniteness test of the leading n x n block of M, which it overwrites: a right-looking
+/// lower Cholesky of M + shift_rel * scale I (scale = max(1, max |M_jj|) before the shift) that steps over a zero
+/// pivot (at most zero_rel * scale) instead of stopping, as a semidefinite matrix has them.
+///
+/// kIndefinite at the first pivot below -neg_rel * scale (NaN too); otherwise kSingular when a zero pivot was
+/// stepped over, kOk when none was. No allocation.
+template <class Derived>
+CholResult cholesky_semidefinite_test(Eigen::MatrixBase<Derived>& M, int n, double shift_rel, double neg_rel,
+                                      double zero_rel) noexcept {
+  double scale = 1.0;
+  for (int j = 0; j < n; ++j) scale = std::max(scale, std::abs(M(j, j)));
+  M.diagonal().head(n).array() += shift_rel * scale;
+  const double neg = neg_rel * scale;
+  CholResult result = CholResult::kOk;
+  for (int j = 0; j < n; ++j) {
+    const double d = M(j, j);
+    if (!(d >= -neg)) return CholResult::kIndefinite;  // NaN too
+    const int r = n - j - 1;
+    if (d <= zero_rel * scale) {  // a zero direction of a semidefinite matrix: nothing to eliminate
+      result = CholResult::kSingular;
+      continue;
+    }
+    if (r == 0) continue;
+    M.col(j).segment(j + 1, r) /= std::sqrt(d);
+    for (int c = 0; c < r; ++c)
+      M.col(j + 1 + c).segment(j + 1 + c, r - c) -= M(j + 1 + c, j) * M.col(j).segment(j + 1 + c, r - c);
   }
   return result;
 }

@@ -34,6 +34,12 @@
 /// QP after a run of zero-length steps. A path ending at a point that violates the real constraints is retried cold,
 /// then reported `kNumericalFailure`.
 /// Not implemented from qpOASES: flipping bounds, full LI tests; the presets behave as with those off.
+///
+/// Layout: this class holds the method (the solve's sequence and the homotopy loop); the state's parts (problem
+/// cache, path data, working set, iterate, step) are in detail/oas_parts.hpp, the TQ / R factors and their Givens
+/// updates in detail/oas_factor.hpp, the KKT solve of one working set in detail/oas_kkt.hpp, the working-set changes
+/// in detail/oas_working_set.hpp, the starts and auxiliary QPs in detail/oas_starts.hpp, the step and ratio test in
+/// detail/oas_homotopy.hpp. The Cholesky loops are the kernel layer's (kernels/cholesky.hpp).
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -48,6 +54,12 @@
 #include "legqp/core/timer.hpp"
 #include "legqp/qp/dense_qp.hpp"
 #include "legqp/solvers/dense/detail/dense_input.hpp"
+#include "legqp/solvers/dense/detail/oas_factor.hpp"
+#include "legqp/solvers/dense/detail/oas_homotopy.hpp"
+#include "legqp/solvers/dense/detail/oas_kkt.hpp"
+#include "legqp/solvers/dense/detail/oas_parts.hpp"
+#include "legqp/solvers/dense/detail/oas_starts.hpp"
+#include "legqp/solvers/dense/detail/oas_working_set.hpp"
 
 namespace legqp {
 
@@ -139,78 +151,71 @@ class OnlineActiveSet {
   using Settings = OnlineActiveSetSettings;
 
   static constexpr int NV = Qp::kNv, NEQ = Qp::kNeq, NIN = Qp::kNin;
-  static constexpr int NM = (NV == Dynamic || NEQ == Dynamic || NIN == Dynamic) ? Dynamic : NV + NEQ + NIN;
-  // With NEQ or NIN fixed at 0, A or C is a zero-size fixed Eigen matrix whose row() is an ill-formed static assert
-  // even on a branch that never runs: the row accessors below test these with `if constexpr` first.
-  static constexpr bool kHasEq = NEQ != 0, kHasIneq = NIN != 0;
+  static constexpr int NM = detail::oas::items_size(NV, NEQ, NIN);
 
+  /// Sizes every part for nv variables, neq equality and nin inequality rows (read where the type's sizes are
+  /// Dynamic): the solver's only allocation.
   explicit OnlineActiveSet(int nv = NV, int neq = NEQ, int nin = NIN, const Settings& settings = {})
-      : settings_(settings), n_(size_or(NV, nv)), neq_(size_or(NEQ, neq)), nin_(size_or(NIN, nin)),
-        kkt_ws_(n_, neq_, nin_) {
-    m_ = neq_ + nin_ + n_;
-    allocate(H_, n_, n_);
-    allocate(A_, neq_, n_);
-    allocate(C_, nin_, n_);
-    allocate(Q_, n_, n_);
-    allocate(psd_, n_, n_);
-    allocate(T_, n_, n_);
-    allocate(R_, n_, n_);
-    for (auto* v : {&x_, &dx_, &gc_, &gt_, &dg_, &t1_, &t2_, &u_, &w_, &lam_, &dlam_, &rb_, &xprev_, &res_g_, &rb_corr_,
-                    &corr_x_, &corr_l_})
-      allocate(*v, n_);
-    for (auto* v : {&lc_, &uc_, &lt_, &ut_, &rv_, &rdx_, &rnorm_}) allocate(*v, m_);
-    allocate(st_, m_);
-    allocate(eqtype_, m_);
-    allocate(ws_, n_);
+      : settings_(settings), residual_work_(size_or(NV, nv), size_or(NEQ, neq), size_or(NIN, nin)) {
+    problem_.allocate_for(size_or(NV, nv), size_or(NEQ, neq), size_or(NIN, nin));
+    const int n = problem_.n, m = problem_.m;
+    path_.allocate_for(n, m);
+    working_.allocate_for(n, m);
+    factor_.allocate_for(n);
+    iterate_.allocate_for(n);
+    step_.allocate_for(n, m);
+    kkt_.allocate_for(n);
   }
 
+  /// The settings, read by the next solve.
   Settings& settings() noexcept { return settings_; }
+  /// The settings.
   const Settings& settings() const noexcept { return settings_; }
   /// True when the solver holds a solved QP to hot-start from.
-  [[nodiscard]] bool has_hot_start() const noexcept { return hot_; }
+  [[nodiscard]] bool has_hot_start() const noexcept { return hot_start_ready_; }
   /// Size of the working set after the last solve.
-  [[nodiscard]] int working_set_size() const noexcept { return k_; }
+  [[nodiscard]] int working_set_size() const noexcept { return working_.size; }
 
   /// The status contract's tolerances: `kkt_tol` for all four residuals.
   [[nodiscard]] KktTolerance kkt_tolerance() const noexcept { return KktTolerance::uniform(settings_.kkt_tol); }
 
+  /// Solves `qp` into `sol`. `WarmStart::kPrimalDual` after a solved QP hot-starts from it; otherwise a warm start
+  /// takes the point (and multipliers) in `sol` when finite, and `kNone` starts cold.
   SolveInfo solve(const Problem& qp, Solution& sol, WarmStart ws = WarmStart::kNone) noexcept {
     clock_.restart();
-    info_ = SolveInfo{};
-    iter_ = 0;
-    zero_steps_ = 0;
-    max_iter_ = settings_.max_iter > 0 ? settings_.max_iter : 5 * (n_ + neq_ + nin_);
-    if (!detail::dense_input_ok(qp, sol, n_, neq_, nin_)) {
-      hot_ = false;
+    factor_.factorizations = 0;
+    progress_ = detail::oas::Progress{};
+    const int items = problem_.m;  // n + neq + nin
+    progress_.max_iterations = settings_.max_iter > 0 ? settings_.max_iter : 5 * items;
+    if (!detail::dense_input_ok(qp, sol, problem_.n, problem_.neq, problem_.nin)) {
+      hot_start_ready_ = false;
       return finish(qp, sol, Status::kInvalidInput, false);
     }
-    const bool same_matrices = hot_ && H_ == qp.H && A_ == qp.A && C_ == qp.C;
+    const bool same_matrices = hot_start_ready_ && problem_.same_matrices(qp);
     if (!same_matrices) {
-      H_ = qp.H;
-      A_ = qp.A;
-      C_ = qp.C;
-      for (int i = 0; i < m_; ++i) rnorm_[i] = row_norm1(i);
-      if (settings_.check_convexity && !hessian_convex()) {
-        hot_ = false;
+      problem_.load(qp);
+      if (settings_.check_convexity && !problem_.hessian_convex(settings_.eps_nzc_tests)) {
+        hot_start_ready_ = false;
         return finish(qp, sol, Status::kNotConvex, false);
       }
     }
-    far_ = settings_.enable_far_bounds ? settings_.initial_far_bounds : kInf;
-    set_targets(qp, qp.g);
+    path_.far_bound = settings_.enable_far_bounds ? settings_.initial_far_bounds : kInf;
+    path_.set_targets(problem_, qp, qp.g);
     Status st = Status::kSolved;
-    const bool hot = ws == WarmStart::kPrimalDual && hot_;
-    if (hot && same_matrices && consistent_hot_start()) {
+    const bool hot = ws == WarmStart::kPrimalDual && hot_start_ready_;
+    if (hot && same_matrices && detail::oas::consistent_hot_start(working_, path_)) {
       // qpOASES hotstart: path from the previous QP (current data, x, multipliers, W and factorisations kept).
-      far_ = std::max(far_, far_used_);
-      set_targets(qp, qp.g);
+      path_.far_bound = std::max(path_.far_bound, path_.far_bound_used);
+      path_.set_targets(problem_, qp, qp.g);
     } else if (hot) {
-      st = start_from_previous(qp);
+      st = detail::oas::start_from_previous(settings_, problem_, working_, iterate_, factor_, path_, step_.rows_x);
     } else if (ws != WarmStart::kNone && legqp::all_finite(sol.x) && sol.all_finite()) {
-      st = start_from_solution(qp, sol, ws == WarmStart::kPrimalDual);
+      st = detail::oas::start_from_solution(settings_, problem_, sol, ws == WarmStart::kPrimalDual, working_,
+                                            iterate_, factor_, path_, step_.rows_x);
     } else {
       st = start_cold(qp);
     }
-    hot_ = false;
+    hot_start_ready_ = false;
     if (st == Status::kSolved) st = homotopy_with_safeguards(qp);
     // Safeguard: a path that ends at a point violating the real constraints (seen after starts from a given point
     // on nearly infeasible data) is not a solution; retry once from a cold start, then report the failure.
@@ -223,803 +228,161 @@ class OnlineActiveSet {
   }
 
  private:
-  using Mat_nn = BigMat<NV, NV>;
+  static constexpr int kInactive = detail::oas::kInactive, kUpper = detail::oas::kUpper,
+                       kLower = detail::oas::kLower;
 
-  // ---------------------------------------------------------------- data access
-  [[nodiscard]] bool is_bound(int i) const noexcept { return i >= neq_ + nin_; }
-  // Lower and upper side of item i in the problem as given (l == u for equality rows).
-  void item_bounds(const Problem& qp, int i, double& l, double& u) const noexcept {
-    if (i < neq_) {
-      l = u = qp.b[i];
-    } else if (i < neq_ + nin_) {
-      l = qp.lg[i - neq_];
-      u = qp.ug[i - neq_];
-    } else {
-      l = qp.lb[i - neq_ - nin_];
-      u = qp.ub[i - neq_ - nin_];
-    }
-  }
-  template <class V>
-  [[nodiscard]] double rdot(int i, const V& v) const noexcept {
-    if constexpr (kHasEq) {
-      if (i < neq_) return A_.row(i).dot(v);
-    }
-    if constexpr (kHasIneq) {
-      if (i < neq_ + nin_) return C_.row(i - neq_).dot(v);
-    }
-    return v[i - neq_ - nin_];
-  }
-  template <class V>
-  void raxpy(int i, double a, V& out) const noexcept {
-    if constexpr (kHasEq) {
-      if (i < neq_) {
-        out += a * A_.row(i).transpose();
-        return;
-      }
-    }
-    if constexpr (kHasIneq) {
-      if (i < neq_ + nin_) {
-        out += a * C_.row(i - neq_).transpose();
-        return;
-      }
-    }
-    out[i - neq_ - nin_] += a;
-  }
-  [[nodiscard]] double row_norm1(int i) const noexcept {
-    if constexpr (kHasEq) {
-      if (i < neq_) return A_.row(i).template lpNorm<1>();
-    }
-    if constexpr (kHasIneq) {
-      if (i < neq_ + nin_) return C_.row(i - neq_).template lpNorm<1>();
-    }
-    return 1.0;
-  }
-  // out = Q' r_i
-  template <class V>
-  void qt_row(int i, V& out) const noexcept {
-    if constexpr (kHasEq) {
-      if (i < neq_) {
-        out.noalias() = Q_.transpose() * A_.row(i).transpose();
-        return;
-      }
-    }
-    if constexpr (kHasIneq) {
-      if (i < neq_ + nin_) {
-        out.noalias() = Q_.transpose() * C_.row(i - neq_).transpose();
-        return;
-      }
-    }
-    out = Q_.row(i - neq_ - nin_).transpose();
-  }
-  // out = (H + eps_reg I) v
-  template <class V, class O>
-  void hmul(const V& v, O& out) const noexcept {
-    out.noalias() = H_ * v;
-    if (eps_reg_ > 0.0) out += eps_reg_ * v;
-  }
-  // All rows r_i x into rv_.
-  void eval_rows(const BigVec<NV>& v, BigVec<NM>& out) const noexcept {
-    if constexpr (kHasEq) {
-      if (neq_ > 0) out.head(neq_).noalias() = A_ * v;
-    }
-    if constexpr (kHasIneq) {
-      if (nin_ > 0) out.segment(neq_, nin_).noalias() = C_ * v;
-    }
-    out.tail(n_) = v;
-  }
-
-  // Target data of the QP (with far bounds for infinite sides) and the equality-type flags.
-  void set_targets(const Problem& qp, const BigVec<NV>& g) noexcept {
-    gt_ = g;
-    for (int i = 0; i < m_; ++i) {
-      double l, u;
-      item_bounds(qp, i, l, u);
-      eqtype_[i] = (l == u) ? 1 : 0;
-      lt_[i] = finite_lower(l) ? l : -far_;
-      ut_[i] = finite_upper(u) ? u : far_;
-    }
-    if (std::isfinite(far_)) far_used_ = far_;
-  }
-  [[nodiscard]] bool is_far_lower(const Problem& qp, int i) const noexcept {
-    if (i < neq_) return false;
-    return i < neq_ + nin_ ? !finite_lower(qp.lg[i - neq_]) : !finite_lower(qp.lb[i - neq_ - nin_]);
-  }
-  [[nodiscard]] bool is_far_upper(const Problem& qp, int i) const noexcept {
-    if (i < neq_) return false;
-    return i < neq_ + nin_ ? !finite_upper(qp.ug[i - neq_]) : !finite_upper(qp.ub[i - neq_ - nin_]);
-  }
-
-  // A hot start needs the previous equality-type items to still be equalities and vice versa.
-  [[nodiscard]] bool consistent_hot_start() const noexcept {
-    for (int i = 0; i < m_; ++i) {
-      if (st_[i] == kFixed && !eqtype_[i]) return false;
-      if (eqtype_[i] && st_[i] != kFixed && !(st_[i] == kInactive && lc_[i] == uc_[i])) return false;
-      if (std::isfinite(lc_[i]) != std::isfinite(lt_[i]) || std::isfinite(uc_[i]) != std::isfinite(ut_[i]))
-        return false;
-    }
-    return true;
-  }
-
-  // ---------------------------------------------------------------- factorisations
-  static constexpr int kInactive = 0, kUpper = 1, kLower = -1, kFixed = 2;
-
-  // Givens rotation (c, s) with c a + s b = h, -s a + c b = 0.
-  static void givens(double a, double b, double& c, double& s, double& h) noexcept {
-    if (b == 0.0) {
-      c = 1.0;
-      s = 0.0;
-      h = a;
-      return;
-    }
-    h = std::hypot(a, b);
-    c = a / h;
-    s = b / h;
-  }
-
-  // Cholesky R'R = Z'(H + eps I)Z of the current null space, in place; false on a non-positive pivot.
-  bool factor_projected_hessian() noexcept {
-    const int nz = nz_;
-    for (int c = 0; c < nz; ++c) {
-      hmul(Q_.col(c), t1_);
-      R_.col(c).head(c + 1).noalias() = Q_.leftCols(c + 1).transpose() * t1_;
-    }
-    const double tol = curvature_tol();
-    for (int j = 0; j < nz; ++j) {
-      double d = R_(j, j);
-      if (j > 0) d -= R_.col(j).head(j).squaredNorm();
-      if (!(d > tol)) {
-        if (eps_reg_ == 0.0 || negative_curvature(d)) return false;
-        d = std::max(d, eps_reg_);  // regularised: the pivot is eps_reg in exact arithmetic
-      }
-      d = std::sqrt(d);
-      R_(j, j) = d;
-      const int rest = nz - j - 1;
-      if (rest > 0) {
-        if (j > 0)
-          R_.row(j).segment(j + 1, rest).noalias() -= R_.col(j).head(j).transpose() * R_.block(0, j + 1, j, rest);
-        R_.row(j).segment(j + 1, rest) /= d;
-      }
-      R_.col(j).segment(j + 1, n_ - j - 1).setZero();
-    }
-    ++info_.factorizations;
-    return true;
-  }
-  // Whole-H convexity test, once per new H: Cholesky of H + delta I (delta = 1e-10 max(1, max |H_ii|)); a pivot
-  // below -eps_nzc_tests * scale is negative curvature. The homotopy tests curvature only on the null space of its
-  // working set, so without this an indefinite H whose solution sits at a vertex came back solved.
-  bool hessian_convex() noexcept {
-    const int n = n_;
-    if (n == 0) return true;
-    psd_ = H_;
-    double scale = 1.0;
-    for (int j = 0; j < n; ++j) scale = std::max(scale, std::abs(psd_(j, j)));
-    psd_.diagonal().array() += 1e-10 * scale;
-    const double neg = settings_.eps_nzc_tests * scale;
-    for (int j = 0; j < n; ++j) {
-      const double d = psd_(j, j);
-      if (!(d >= -neg)) return false;  // NaN too
-      const int r = n - j - 1;
-      if (d <= 1e-14 * scale || r == 0) continue;  // a zero direction of a semidefinite H: nothing to eliminate
-      psd_.col(j).tail(r) /= std::sqrt(d);
-      for (int c = 0; c < r; ++c)
-        psd_.col(j + 1 + c).tail(r - c) -= psd_(j + 1 + c, j) * psd_.col(j).tail(r - c);
-    }
-    return true;
-  }
-  // A pivot of Z'HZ this far below zero is negative curvature, which regularisation must not hide.
-  [[nodiscard]] bool negative_curvature(double d) const noexcept {
-    return d < -settings_.eps_nzc_tests * std::max(1.0, hnorm_);
-  }
-  [[nodiscard]] double curvature_tol() const noexcept {
-    return eps_reg_ > 0.0 ? 0.5 * eps_reg_ : settings_.eps_nzc_tests * std::max(1.0, hnorm_);
-  }
-
-  // Appends item i to Q and T (and updates R when `with_r`); false if r_i depends on the working set.
-  bool add_to_factors(int i, bool with_r) noexcept {
-    const int k = k_, nz = nz_;
-    qt_row(i, w_);
-    const double wz = nz > 0 ? w_.head(nz).norm() : 0.0;
-    if (!(wz > settings_.eps_li_tests * rnorm_[i])) return false;
-    for (int j = 0; j + 1 < nz; ++j) {
-      if (w_[j] == 0.0) continue;
-      double c, s, h;
-      givens(w_[j + 1], w_[j], c, s, h);
-      // Columns (j, j+1) of Z: q_j' = c q_j - s q_{j+1}, q_{j+1}' = s q_j + c q_{j+1} zeroes w_j.
-      for (int r = 0; r < n_; ++r) {
-        const double a = Q_(r, j), b = Q_(r, j + 1);
-        Q_(r, j) = c * a - s * b;
-        Q_(r, j + 1) = s * a + c * b;
-      }
-      w_[j] = 0.0;
-      w_[j + 1] = h;
-      if (with_r) {
-        for (int r = 0; r <= j + 1; ++r) {
-          const double a = R_(r, j), b = R_(r, j + 1);
-          R_(r, j) = c * a - s * b;
-          R_(r, j + 1) = s * a + c * b;
-        }
-        // Restore triangularity with a row rotation on rows (j, j+1).
-        double c2, s2, h2;
-        givens(R_(j, j), R_(j + 1, j), c2, s2, h2);
-        for (int col = j; col < nz; ++col) {
-          const double a = R_(j, col), b = R_(j + 1, col);
-          R_(j, col) = c2 * a + s2 * b;
-          R_(j + 1, col) = -s2 * a + c2 * b;
-        }
-        R_(j + 1, j) = 0.0;
-      }
-    }
-    // Last null-space column becomes the Y column of working-set position k (Q column n-1-k = nz-1).
-    for (int j = 0; j < k; ++j) T_(k, j) = w_[n_ - 1 - j];
-    T_(k, k) = w_[nz - 1];
-    for (int j = k + 1; j < n_; ++j) T_(k, j) = 0.0;
-    if (is_bound(i)) Q_.row(i - neq_ - nin_).head(nz - 1).setZero();  // keeps fixed variables exactly fixed
-    ws_[k] = i;
-    ++k_;
-    --nz_;
-    return true;
-  }
-
-  // Removes working-set position p from Q, T and R; false on zero curvature that cannot be regularised.
-  bool remove_from_factors(int p) noexcept {
-    const int k = k_;
-    for (int r = p; r + 1 < k; ++r) {
-      T_.row(r).head(k) = T_.row(r + 1).head(k);
-      ws_[r] = ws_[r + 1];
-      lam_[r] = lam_[r + 1];
-    }
-    T_.row(k - 1).head(k).setZero();
-    // Row c of the shifted T has an entry at column c+1: rotate columns (c, c+1) of T (Q columns n-1-c, n-2-c).
-    for (int c = p; c + 1 < k; ++c) {
-      double cs, sn, h;
-      givens(T_(c, c), T_(c, c + 1), cs, sn, h);
-      for (int r = c; r + 1 < k; ++r) {
-        const double a = T_(r, c), b = T_(r, c + 1);
-        T_(r, c) = cs * a + sn * b;
-        T_(r, c + 1) = -sn * a + cs * b;
-      }
-      T_(c, c + 1) = 0.0;
-      const int qa = n_ - 1 - c, qb = n_ - 2 - c;
-      for (int r = 0; r < n_; ++r) {
-        const double a = Q_(r, qa), b = Q_(r, qb);
-        Q_(r, qa) = cs * a + sn * b;
-        Q_(r, qb) = -sn * a + cs * b;
-      }
-    }
-    --k_;
-    // Q column n-1-(k-1) = nz is the new null-space column: append it to R.
-    const int nz = nz_;
-    hmul(Q_.col(nz), t1_);
-    u_.head(nz + 1).noalias() = Q_.leftCols(nz + 1).transpose() * t1_;
-    if (nz > 0) R_.topLeftCorner(nz, nz).template triangularView<Eigen::Upper>().transpose().solveInPlace(u_.head(nz));
-    double d = u_[nz] - (nz > 0 ? u_.head(nz).squaredNorm() : 0.0);
-    ++nz_;
-    R_.col(nz).head(nz) = u_.head(nz);
-    R_.row(nz).head(nz).setZero();
-    if (!(d > curvature_tol())) {
-      // Negative curvature is not regularised away: the problem is not convex.
-      if (!settings_.enable_regularisation || negative_curvature(d)) return false;
-      if (eps_reg_ == 0.0) {
-        switch_to_regularised();
-        return factor_projected_hessian();
-      }
-      d = std::max(d, eps_reg_);
-    }
-    R_(nz, nz) = std::sqrt(d);
-    return true;
-  }
-
-  // H -> H + eps I; the current gradient data absorb the change so that the current point stays optimal.
-  void switch_to_regularised() noexcept {
-    eps_reg_ = settings_.eps_regularisation * std::max(hnorm_, 1.0);
-    gc_ -= eps_reg_ * x_;
-  }
-
-  // Builds Q, T, R for the items of ws_ [0, count) (dropping dependent ones) with multipliers lam_.
-  Status build(int count) noexcept {
-    Q_.setIdentity();
-    T_.setZero();
-    R_.setZero();
-    k_ = 0;
-    nz_ = n_;
-    int kept = 0;
-    for (int j = 0; j < count; ++j) {
-      const int i = ws_[j];
-      const double lj = lam_[j];
-      const int sj = st_[i];
-      st_[i] = kInactive;
-      // ws_[j] may be overwritten by add (position kept <= j), so read first.
-      if (add_to_factors(i, false)) {
-        lam_[kept++] = lj;
-        st_[i] = sj;
-      }
-    }
-    if (!factor_projected_hessian()) {
-      if (!settings_.enable_regularisation) return Status::kNotConvex;
-      eps_reg_ = settings_.eps_regularisation * std::max(hnorm_, 1.0);
-      // H + eps I still not positive definite on the null space: negative curvature, not a numerical accident.
-      if (!factor_projected_hessian()) return Status::kNotConvex;
-    }
-    return Status::kSolved;
-  }
-
-  // ---------------------------------------------------------------- linear algebra of one working set
-  // Solves (H + eps I) dx + G_W' dl = -rg, G_W dx = rb (W = working set), with refinement steps.
-  void kkt_solve(const BigVec<NV>& rg, const BigVec<NV>& rb, BigVec<NV>& dxo, BigVec<NV>& dlo, int refine) noexcept {
-    kkt_solve_once(rg, rb, dxo, dlo);
-    for (int it = 0; it < refine; ++it) {
-      // Residuals into dg_ (stationarity, sign of rg) and w_ (working-set rows).
-      hmul(dxo, res_g_);
-      res_g_ += rg;
-      for (int j = 0; j < k_; ++j) raxpy(ws_[j], dlo[j], res_g_);
-      double res = res_g_.template lpNorm<Eigen::Infinity>();
-      for (int j = 0; j < k_; ++j) {
-        rb_corr_[j] = rb[j] - rdot(ws_[j], dxo);
-        res = std::max(res, std::abs(rb_corr_[j]));
-      }
-      if (!(res > settings_.eps_iter_ref * (1.0 + dxo.template lpNorm<Eigen::Infinity>()))) break;
-      kkt_solve_once(res_g_, rb_corr_, corr_x_, corr_l_);
-      dxo += corr_x_;
-      dlo.head(k_) += corr_l_.head(k_);
-    }
-  }
-  void kkt_solve_once(const BigVec<NV>& rg, const BigVec<NV>& rb, BigVec<NV>& dxo, BigVec<NV>& dlo) noexcept {
-    const int k = k_, nz = nz_;
-    u_.setZero();
-    if (k > 0) {
-      auto dy = dlo.head(k);
-      dy = rb.head(k);
-      T_.topLeftCorner(k, k).template triangularView<Eigen::Lower>().solveInPlace(dy);
-      for (int j = 0; j < k; ++j) u_[n_ - 1 - j] = dy[j];
-      t1_.noalias() = Q_.rightCols(k) * u_.tail(k);
-    } else {
-      t1_.setZero();
-    }
-    if (nz > 0) {
-      hmul(t1_, t2_);
-      t2_ += rg;
-      w_.head(nz).noalias() = -Q_.leftCols(nz).transpose() * t2_;
-      const auto Rb = R_.topLeftCorner(nz, nz);
-      Rb.template triangularView<Eigen::Upper>().transpose().solveInPlace(w_.head(nz));
-      Rb.template triangularView<Eigen::Upper>().solveInPlace(w_.head(nz));
-      dxo = t1_;
-      dxo.noalias() += Q_.leftCols(nz) * w_.head(nz);
-    } else {
-      dxo = t1_;
-    }
-    if (k > 0) {
-      hmul(dxo, t2_);
-      t2_ += rg;
-      w_.tail(k).noalias() = -Q_.rightCols(k).transpose() * t2_;
-      for (int j = 0; j < k; ++j) dlo[j] = w_[n_ - 1 - j];
-      T_.topLeftCorner(k, k).template triangularView<Eigen::Lower>().transpose().solveInPlace(dlo.head(k));
-    }
-  }
-
-  // Active bound value of working-set position j in the current (c) or target (t) data.
-  [[nodiscard]] double active_value(int j, const BigVec<NM>& l, const BigVec<NM>& u) const noexcept {
-    const int i = ws_[j];
-    return st_[i] == kUpper ? u[i] : l[i];
-  }
-
-  // Recomputes x and the multipliers from the current data and W (drift correction).
-  void drift_correction() noexcept {
-    for (int j = 0; j < k_; ++j) rb_[j] = active_value(j, lc_, uc_);
-    kkt_solve(gc_, rb_, x_, lam_, settings_.num_refinement_steps);
-    for (int j = 0; j < k_; ++j) {
-      const int i = ws_[j];
-      if (st_[i] == kUpper) lam_[j] = std::max(lam_[j], 0.0);
-      if (st_[i] == kLower) lam_[j] = std::min(lam_[j], 0.0);
-    }
-  }
-
-  // ---------------------------------------------------------------- starts
-  // Auxiliary QP around (x_, lam_, W): gradient and bounds constructed so that this point is optimal. With `ramp`
-  // (qpOASES's ramping) the point is made strictly complementary: active multipliers and inactive slacks at least
-  // a ramp value growing from initial_ramping to final_ramping over the items, so the path does not start degenerate.
-  void make_auxiliary_data(bool ramp) noexcept {
-    auto ramp_of = [&](int i) {
-      return settings_.initial_ramping +
-             (settings_.final_ramping - settings_.initial_ramping) * double(i) / double(std::max(1, m_ - 1));
-    };
-    if (ramp) {
-      for (int j = 0; j < k_; ++j) {
-        const int i = ws_[j];
-        if (st_[i] == kUpper) lam_[j] = std::max(lam_[j], ramp_of(i));
-        if (st_[i] == kLower) lam_[j] = std::min(lam_[j], -ramp_of(i));
-      }
-    }
-    hmul(x_, gc_);
-    gc_ = -gc_;
-    for (int j = 0; j < k_; ++j) raxpy(ws_[j], -lam_[j], gc_);
-    eval_rows(x_, rv_);
-    for (int i = 0; i < m_; ++i) {
-      const double v = rv_[i];
-      if (st_[i] == kFixed) {
-        lc_[i] = uc_[i] = v;
-      } else if (st_[i] == kLower) {
-        lc_[i] = v;
-        uc_[i] = std::max(ut_[i], v);
-      } else if (st_[i] == kUpper) {
-        uc_[i] = v;
-        lc_[i] = std::min(lt_[i], v);
-      } else if (eqtype_[i]) {
-        lc_[i] = uc_[i] = v;  // a dependent equality left out of W: it moves with the data
-      } else {
-        const double r = ramp ? ramp_of(i) : 0.0;
-        lc_[i] = std::min(lt_[i], v - r);
-        uc_[i] = std::max(ut_[i], v + r);
-      }
-    }
-  }
-
+  /// Cold start: the auxiliary QP of the equality-type items (see detail::oas::start_cold).
   Status start_cold(const Problem& qp) noexcept {
-    eps_reg_ = 0.0;
-    hnorm_ = H_.norm();
-    x_.setZero();
-    int count = 0;
-    for (int i = 0; i < m_; ++i) {
-      st_[i] = kInactive;
-      if (eqtype_[i] && count < n_) {
-        st_[i] = kFixed;
-        ws_[count] = i;
-        lam_[count++] = 0.0;
-      }
-    }
-    if (settings_.initial_status_bounds == Settings::InitialStatus::kLower) {
-      for (int j = 0; j < n_; ++j) {
-        const int i = neq_ + nin_ + j;
-        if (st_[i] == kInactive && finite_lower(qp.lb[j]) && count < n_) {
-          st_[i] = kLower;
-          x_[j] = qp.lb[j];
-          ws_[count] = i;
-          lam_[count++] = 0.0;
-        }
-      }
-    }
-    const Status st = build(count);
-    if (st != Status::kSolved) return st;
-    make_auxiliary_data(settings_.enable_ramping);
-    return Status::kSolved;
+    return detail::oas::start_cold(settings_, problem_, qp, working_, iterate_, factor_, path_, step_.rows_x);
   }
-
-  // Previous solution and working set, new matrices (qpOASES SQProblem hot start).
-  Status start_from_previous(const Problem&) noexcept {
-    eps_reg_ = 0.0;
-    hnorm_ = H_.norm();
-    const int count = k_;
-    for (int i = 0; i < m_; ++i) {
-      if (st_[i] == kFixed && !eqtype_[i]) st_[i] = kInactive;
-      if (eqtype_[i] && st_[i] != kFixed && st_[i] != kInactive) st_[i] = kFixed;
-    }
-    // Rebuild the list from the statuses (keeps the previous order, adds new equality-type items).
-    int c = 0;
-    for (int j = 0; j < count; ++j)
-      if (st_[ws_[j]] != kInactive) {
-        lam_[c] = lam_[j];
-        ws_[c++] = ws_[j];
-      }
-    for (int i = 0; i < m_ && c < n_; ++i)
-      if (eqtype_[i] && st_[i] == kInactive) {
-        st_[i] = kFixed;
-        ws_[c] = i;
-        lam_[c++] = 0.0;
-      }
-    for (int i = 0; i < m_; ++i) {
-      bool listed = false;
-      for (int j = 0; j < c && !listed; ++j) listed = ws_[j] == i;
-      if (!listed) st_[i] = kInactive;
-    }
-    const Status st = build(c);
-    if (st != Status::kSolved) return st;
-    clip_multipliers();
-    make_auxiliary_data(false);
-    return Status::kSolved;
+  /// The final point's gross feasibility test on the real problem.
+  bool primal_feasible(const Problem& qp) noexcept {
+    return detail::oas::primal_feasible(problem_, qp, iterate_.x, step_.rows_x);
   }
-
-  // A given primal(-dual) point: W from the nonzero multipliers (and equality-type items).
-  Status start_from_solution(const Problem&, const Solution& sol, bool with_duals) noexcept {
-    eps_reg_ = 0.0;
-    hnorm_ = H_.norm();
-    x_ = sol.x;
-    int count = 0;
-    for (int i = 0; i < m_ && count < n_; ++i) {
-      double lu = 0.0, ll = 0.0;
-      if (i < neq_) {
-        lu = sol.y[i];
-      } else if (i < neq_ + nin_) {
-        lu = sol.lam_ug[i - neq_];
-        ll = sol.lam_lg[i - neq_];
-      } else {
-        lu = sol.lam_ub[i - neq_ - nin_];
-        ll = sol.lam_lb[i - neq_ - nin_];
-      }
-      if (!with_duals) lu = ll = 0.0;
-      st_[i] = kInactive;
-      if (eqtype_[i]) {
-        st_[i] = kFixed;
-        ws_[count] = i;
-        lam_[count++] = i < neq_ ? lu : lu - ll;
-      } else if (lu > 0.0) {
-        st_[i] = kUpper;
-        ws_[count] = i;
-        lam_[count++] = lu;
-      } else if (ll > 0.0) {
-        st_[i] = kLower;
-        ws_[count] = i;
-        lam_[count++] = -ll;
-      }
-    }
-    const Status st = build(count);
-    if (st != Status::kSolved) return st;
-    make_auxiliary_data(false);
-    return Status::kSolved;
+  /// Recomputes x and the multipliers from the current data and W.
+  void drift_correction() noexcept {
+    detail::oas::drift_correction(settings_, problem_, working_, iterate_, factor_, path_, step_.db, kkt_);
   }
-
-  void clip_multipliers() noexcept {
-    for (int j = 0; j < k_; ++j) {
-      const int i = ws_[j];
-      if (st_[i] == kUpper) lam_[j] = std::max(lam_[j], 0.0);
-      if (st_[i] == kLower) lam_[j] = std::min(lam_[j], 0.0);
-    }
+  /// Removes working-set position p (its status already set); false on negative curvature.
+  bool remove_active(int p) noexcept {
+    return detail::oas::remove_active(settings_, problem_, working_, iterate_, factor_, path_, p);
   }
 
   // ---------------------------------------------------------------- the homotopy
-  // Main path, far-bound growth, regularisation re-solves.
+  /// Main path, far-bound growth, regularisation re-solves.
   Status homotopy_with_safeguards(const Problem& qp) noexcept {
     for (;;) {
       Status st = homotopy();
       if (st != Status::kSolved) return st;
-      if (eps_reg_ > 0.0) {
+      if (factor_.eps_reg > 0.0) {
         for (int s = 0; s < settings_.num_regularisation_steps; ++s) {
           // Proximal re-solve: min f + eps/2 |x - x_prev|^2, i.e. target gradient g - eps x_prev.
-          xprev_ = x_;
-          gt_ = qp.g - eps_reg_ * xprev_;
+          iterate_.x_prev = iterate_.x;
+          path_.g_target = qp.g - factor_.eps_reg * iterate_.x_prev;
           st = homotopy();
           if (st != Status::kSolved) return st;
         }
       }
       // A far bound in the working set: grow it, or call the problem unbounded.
       bool far_active = false;
-      for (int j = 0; j < k_; ++j) {
-        const int i = ws_[j];
-        if ((st_[i] == kUpper && is_far_upper(qp, i)) || (st_[i] == kLower && is_far_lower(qp, i))) far_active = true;
+      for (int j = 0; j < working_.size; ++j) {
+        const int i = working_.active[j];
+        if ((working_.status[i] == kUpper && problem_.upper_is_far(qp, i)) ||
+            (working_.status[i] == kLower && problem_.lower_is_far(qp, i)))
+          far_active = true;
       }
       if (!far_active) return Status::kSolved;
-      if (far_ >= settings_.max_far_bounds) return Status::kDualInfeasible;
-      far_ = std::min(far_ * settings_.grow_far_bounds, settings_.max_far_bounds);
-      const double eps = eps_reg_;
-      xprev_ = x_;
-      set_targets(qp, qp.g);
-      if (eps > 0.0) gt_ -= eps * xprev_;
+      if (path_.far_bound >= settings_.max_far_bounds) return Status::kDualInfeasible;
+      path_.far_bound = std::min(path_.far_bound * settings_.grow_far_bounds, settings_.max_far_bounds);
+      const double eps = factor_.eps_reg;
+      iterate_.x_prev = iterate_.x;
+      path_.set_targets(problem_, qp, qp.g);
+      if (eps > 0.0) path_.g_target -= eps * iterate_.x_prev;
     }
   }
 
+  /// One path to the current target: step, ratio test, working-set change, until the target is reached.
   Status homotopy() noexcept {
     const Settings& s = settings_;
     for (;;) {
-      // Remaining data change.
-      dg_ = gt_ - gc_;
-      for (int j = 0; j < k_; ++j) rb_[j] = active_value(j, lt_, ut_) - active_value(j, lc_, uc_);
-      kkt_solve(dg_, rb_, dx_, dlam_, s.num_refinement_steps);
-      if (!legqp::all_finite(dx_) || !legqp::all_finite(dlam_.head(k_))) return Status::kNumericalFailure;
-      eval_rows(x_, rv_);
-      eval_rows(dx_, rdx_);
-      // Ratio tests.
-      double tmax = 1.0;
-      int block = -1, block_side = 0;
-      bool dual_block = false;
-      const double dxn = dx_.template lpNorm<Eigen::Infinity>();
-      for (int i = 0; i < m_; ++i) {
-        if (st_[i] != kInactive) continue;
-        const double tol = s.eps_den * (1.0 + rnorm_[i] * dxn);
-        if (std::isfinite(lt_[i])) {
-          const double rate = rdx_[i] - (lt_[i] - lc_[i]);
-          if (rate < -tol) {
-            const double t = std::max(rv_[i] - lc_[i], 0.0) / -rate;
-            if (t < tmax) {
-              tmax = t;
-              block = i;
-              block_side = kLower;
-              dual_block = false;
-            }
-          }
-        }
-        if (std::isfinite(ut_[i])) {
-          const double rate = (ut_[i] - uc_[i]) - rdx_[i];
-          if (rate < -tol) {
-            const double t = std::max(uc_[i] - rv_[i], 0.0) / -rate;
-            if (t < tmax) {
-              tmax = t;
-              block = i;
-              block_side = kUpper;
-              dual_block = false;
-            }
-          }
-        }
-      }
-      const double dln = k_ > 0 ? dlam_.head(k_).template lpNorm<Eigen::Infinity>() : 0.0;
-      for (int j = 0; j < k_; ++j) {
-        const int i = ws_[j];
-        const double tol = s.eps_den * (1.0 + dln);
-        double t = kInf;
-        if (st_[i] == kUpper && dlam_[j] < -tol) t = std::max(lam_[j], 0.0) / -dlam_[j];
-        if (st_[i] == kLower && dlam_[j] > tol) t = std::max(-lam_[j], 0.0) / dlam_[j];
-        if (t < tmax) {
-          tmax = t;
-          block = j;
-          dual_block = true;
-        }
-      }
+      if (!detail::oas::compute_step(s, problem_, working_, iterate_, factor_, path_, step_, kkt_))
+        return Status::kNumericalFailure;
+      const detail::oas::Blocking block = detail::oas::ratio_test(s, problem_, working_, iterate_, path_, step_);
       // Step.
-      x_ += tmax * dx_;
-      lam_.head(k_) += tmax * dlam_.head(k_);
-      if (block < 0) {
-        gc_ = gt_;
-        lc_ = lt_;
-        uc_ = ut_;
+      iterate_.x += block.t * step_.dx;
+      iterate_.lam.head(working_.size) += block.t * step_.dlam.head(working_.size);
+      if (block.index < 0) {
+        path_.arrive();
         if (s.enable_drift_correction > 0 || s.num_refinement_steps > 0) drift_correction();
-        clip_multipliers();
+        working_.clip_multipliers(iterate_.lam);
         return Status::kSolved;
       }
-      gc_ += tmax * dg_;
-      for (int i = 0; i < m_; ++i) {
-        if (std::isfinite(lt_[i])) lc_[i] += tmax * (lt_[i] - lc_[i]);
-        if (std::isfinite(ut_[i])) uc_[i] += tmax * (ut_[i] - uc_[i]);
-      }
-      if (homotopy_length() <= s.termination_tolerance) {
-        gc_ = gt_;
-        lc_ = lt_;
-        uc_ = ut_;
+      path_.advance(block.t, step_.dg);
+      if (path_.homotopy_length() <= s.termination_tolerance) {
+        path_.arrive();
         drift_correction();
         return Status::kSolved;
       }
       // Working-set change.
-      if (iter_ >= max_iter_) return Status::kMaxIterations;
+      if (progress_.iterations >= progress_.max_iterations) return Status::kMaxIterations;
       // Degenerate point (a run of zero-length steps, which can cycle): restart the path from an auxiliary QP
       // around the current point with ramped slacks and multipliers (legqp safeguard; qpOASES relies on ramping).
-      zero_steps_ = tmax <= 1e-12 ? zero_steps_ + 1 : 0;
-      if (zero_steps_ > std::max(10, n_ / 2)) {
-        zero_steps_ = 0;
-        make_auxiliary_data(true);
+      progress_.zero_steps = block.t <= 1e-12 ? progress_.zero_steps + 1 : 0;
+      if (progress_.zero_steps > std::max(10, problem_.n / 2)) {
+        progress_.zero_steps = 0;
+        detail::oas::make_auxiliary_data(s, problem_, working_, iterate_, factor_, path_, step_.rows_x, true);
         continue;
       }
       if (s.time_budget_s > 0.0) {
         const double el = clock_.elapsed();
-        if (el + 1.25 * el / (iter_ + 1) > s.time_budget_s) return Status::kTimeLimit;
+        if (el + 1.25 * el / (progress_.iterations + 1) > s.time_budget_s) return Status::kTimeLimit;
       }
-      ++iter_;
-      if (dual_block) {
-        lam_[block] = 0.0;
-        st_[ws_[block]] = kInactive;
-        if (!remove_from_factors(block)) return Status::kNotConvex;
+      ++progress_.iterations;
+      if (block.dual) {
+        iterate_.lam[block.index] = 0.0;
+        working_.status[working_.active[block.index]] = kInactive;
+        if (!remove_active(block.index)) return Status::kNotConvex;
       } else {
-        const Status st = add_blocking(block, block_side);
+        const Status st = detail::oas::add_blocking(s, problem_, working_, iterate_, factor_, path_,
+                                                    progress_.iterations, block.index, block.side);
         if (st != Status::kSolved) return st;
       }
-      if (s.enable_cholesky_refactorisation > 0 && iter_ % s.enable_cholesky_refactorisation == 0 &&
-          !factor_projected_hessian())
+      if (s.enable_cholesky_refactorisation > 0 && progress_.iterations % s.enable_cholesky_refactorisation == 0 &&
+          !factor_.factor_projected_hessian(problem_, s.eps_nzc_tests))
         return Status::kNotConvex;
-      if (s.enable_drift_correction > 0 && iter_ % s.enable_drift_correction == 0) drift_correction();
+      if (s.enable_drift_correction > 0 && progress_.iterations % s.enable_drift_correction == 0) drift_correction();
     }
-  }
-
-  // Relative distance of the current data to the target (qpOASES's homotopy length).
-  [[nodiscard]] double homotopy_length() const noexcept {
-    double len = 0.0;
-    for (int i = 0; i < n_; ++i) len = std::max(len, std::abs(gt_[i] - gc_[i]) / std::max(1.0, std::abs(gt_[i])));
-    for (int i = 0; i < m_; ++i) {
-      if (std::isfinite(lt_[i])) len = std::max(len, std::abs(lt_[i] - lc_[i]) / std::max(1.0, std::abs(lt_[i])));
-      if (std::isfinite(ut_[i])) len = std::max(len, std::abs(ut_[i] - uc_[i]) / std::max(1.0, std::abs(ut_[i])));
-    }
-    return len;
-  }
-
-  // Adds a primal-blocking item; a dependent one is exchanged with the active item whose multiplier vanishes first.
-  Status add_blocking(int i, int side) noexcept {
-    pending_lam_ = 0.0;
-    const int new_status = (eqtype_[i] && lc_[i] == uc_[i]) ? kFixed : side;
-    for (int attempt = 0; attempt <= n_; ++attempt) {
-      if (k_ < n_ && add_to_factors(i, true)) {
-        st_[i] = new_status;
-        // add_to_factors stored i at position k_-1; its multiplier starts where the exchange left it.
-        lam_[k_ - 1] = pending_lam_;
-        pending_lam_ = 0.0;
-        return Status::kSolved;
-      }
-      // r_i = G_W' alpha: alpha = T^{-T} (Y' r_i); w_ holds Q' r_i from the failed add.
-      qt_row(i, w_);
-      for (int j = 0; j < k_; ++j) corr_l_[j] = w_[n_ - 1 - j];
-      T_.topLeftCorner(k_, k_).template triangularView<Eigen::Lower>().transpose().solveInPlace(corr_l_.head(k_));
-      const double sigma = side == kUpper ? 1.0 : -1.0;
-      double tbest = kInf;
-      int pbest = -1;
-      const double tol = settings_.eps_den * (1.0 + corr_l_.head(k_).template lpNorm<Eigen::Infinity>());
-      for (int j = 0; j < k_; ++j) {
-        const int it = ws_[j];
-        const double a = sigma * corr_l_[j];
-        double t = kInf;
-        if (st_[it] == kUpper && a > tol) t = std::max(lam_[j], 0.0) / a;
-        if (st_[it] == kLower && a < -tol) t = std::min(lam_[j], 0.0) / a;
-        if (t < tbest) {
-          tbest = t;
-          pbest = j;
-        }
-      }
-      if (pbest < 0) return Status::kPrimalInfeasible;
-      lam_.head(k_) -= (sigma * tbest) * corr_l_.head(k_);
-      pending_lam_ += sigma * tbest;
-      lam_[pbest] = 0.0;
-      st_[ws_[pbest]] = kInactive;
-      if (!remove_from_factors(pbest)) return Status::kNotConvex;
-      ++iter_;
-    }
-    return Status::kNumericalFailure;
-  }
-
-  // True when x satisfies every finite bound of the real problem to 1e-6 relative (a gross-error test only).
-  bool primal_feasible(const Problem& qp) noexcept {
-    eval_rows(x_, rv_);
-    for (int i = 0; i < m_; ++i) {
-      double l, u;
-      item_bounds(qp, i, l, u);
-      if (finite_lower(l) && rv_[i] < l - 1e-6 * std::max(1.0, std::abs(l))) return false;
-      if (finite_upper(u) && rv_[i] > u + 1e-6 * std::max(1.0, std::abs(u))) return false;
-    }
-    return true;
   }
 
   // ---------------------------------------------------------------- output
+  /// The solve's result: the solution from x and W's multipliers (when `write`), its status and KKT residuals.
   SolveInfo finish(const Problem& qp, Solution& sol, Status st, bool write) noexcept {
-    SolveInfo info = info_;
-    info.iterations = iter_;
+    SolveInfo info;
+    info.factorizations = factor_.factorizations;
+    info.iterations = progress_.iterations;
+    const int neq = problem_.neq, nin = problem_.nin;
     if (write && st == Status::kSolved) {
-      sol.x = x_;
+      sol.x = iterate_.x;
       sol.y.setZero();
       sol.lam_lg.setZero();
       sol.lam_ug.setZero();
       sol.lam_lb.setZero();
       sol.lam_ub.setZero();
-      for (int j = 0; j < k_; ++j) {
-        const int i = ws_[j];
-        const double l = lam_[j];
-        if (i < neq_) {
+      for (int j = 0; j < working_.size; ++j) {
+        const int i = working_.active[j];
+        const double l = iterate_.lam[j];
+        if (i < neq) {
           sol.y[i] = l;
-        } else if (i < neq_ + nin_) {
-          (l >= 0.0 ? sol.lam_ug[i - neq_] : sol.lam_lg[i - neq_]) = std::abs(l);
+        } else if (i < neq + nin) {
+          (l >= 0.0 ? sol.lam_ug[i - neq] : sol.lam_lg[i - neq]) = std::abs(l);
         } else {
-          (l >= 0.0 ? sol.lam_ub[i - neq_ - nin_] : sol.lam_lb[i - neq_ - nin_]) = std::abs(l);
+          (l >= 0.0 ? sol.lam_ub[i - neq - nin] : sol.lam_lb[i - neq - nin]) = std::abs(l);
         }
       }
       if (!sol.all_finite()) st = Status::kNumericalFailure;
-    } else if (write && legqp::all_finite(x_)) {
-      sol.x = x_;  // last iterate, for inspection; the status says it is not a solution
+    } else if (write && legqp::all_finite(iterate_.x)) {
+      sol.x = iterate_.x;  // last iterate, for inspection; the status says it is not a solution
     }
     info.status = st;
     if (write && legqp::all_finite(sol.x)) info.objective = objective(qp, sol.x);  // sizes checked when write
-    hot_ = st == Status::kSolved;  // the working set is the method's own, whatever the contract says below
-    if (write) apply_contract(info, kkt_residual(qp, sol, kkt_ws_), kkt_tolerance());
+    hot_start_ready_ = st == Status::kSolved;  // the working set is the method's own, whatever the contract says below
+    if (write) apply_contract(info, kkt_residual(qp, sol, residual_work_), kkt_tolerance());
     info.solve_time_s = clock_.elapsed();
     return info;
   }
 
   Settings settings_;
-  int n_, neq_, nin_, m_ = 0;
-  DenseKktWorkspace<NV, NEQ, NIN> kkt_ws_;
-  int k_ = 0, nz_ = 0;
-  int iter_ = 0, max_iter_ = 0, zero_steps_ = 0;
-  double eps_reg_ = 0.0, hnorm_ = 0.0, far_ = kInf, far_used_ = 0.0, pending_lam_ = 0.0;
-  bool hot_ = false;
-  Stopwatch clock_;
-  SolveInfo info_;  // the solve in progress: its factorisation count (the other fields are set at the end)
-
-  BigMat<NV, NV> H_, Q_, T_, R_, psd_;
-  BigMat<NEQ, NV> A_;
-  BigMat<NIN, NV> C_;
-  BigVec<NV> x_, dx_, gc_, gt_, dg_, t1_, t2_, u_, w_, lam_, dlam_, rb_, xprev_, res_g_, rb_corr_, corr_x_, corr_l_;
-  BigVec<NM> lc_, uc_, lt_, ut_, rv_, rdx_, rnorm_;
-  BigIntVec<NM> st_, eqtype_;
-  BigIntVec<NV> ws_;
+  DenseKktWorkspace<NV, NEQ, NIN> residual_work_;        ///< workspace of the contract's KKT residuals
+  detail::oas::ProblemCache<NV, NEQ, NIN> problem_;      ///< matrices of the QP solved, row norms
+  detail::oas::Path<NV, NM> path_;                       ///< homotopy data: now and at the target
+  detail::oas::WorkingSet<NV, NM> working_;              ///< status of every item, the active list
+  detail::oas::Factors<NV> factor_;                      ///< TQ of W's rows, R of Z'HZ, the regularisation
+  detail::oas::Iterate<NV> iterate_;                     ///< x and W's multipliers
+  detail::oas::Step<NV, NM> step_;                       ///< step of the current piece, rows at x and dx
+  detail::oas::KktSolver<NV> kkt_;                       ///< scratch of the KKT solves
+  detail::oas::Progress progress_;                       ///< working-set changes, their limit, zero steps
+  bool hot_start_ready_ = false;                         ///< a solved QP is kept to hot-start from
+  Stopwatch clock_;                                      ///< wall time of the solve in progress
 };
 
 /// OnlineActiveSet takes dense QPs only.
