@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "../tests/wbc/wbc_fixtures.hpp"
-#include "../tools/solver_registry.hpp"
+#include "../tools/sample_stats.hpp"
 #include "legqp/qp/kkt.hpp"
 
 namespace {
