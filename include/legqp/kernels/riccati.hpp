@@ -41,7 +41,6 @@ struct RiccatiStage {
   int nfree = 0;
   ColPattern<nxn, nx> a_pat;
   ColPattern<nxn, nu> b_pat;
-  bool sk_used = true;  // the stage-block callback wrote St (else St = 0 is assumed and not read)
   // factor on the free inputs (leading nfree rows and columns of L), and the cost-to-go P, p of this stage
   BigMat<nu, nu> L;
   Vec<nu> Ldinv = Vec<nu>::Zero();  // 1 / diag(L) on the free inputs
@@ -86,8 +85,8 @@ CholResult riccati_cholesky(Wk& w, int nf) noexcept {
 
 /// \brief Backward factorisation over the stages (`stages[k]` has A, B; `work[k]` derives from RiccatiStage).
 ///
-/// `blocks(st, w, Rt, St, Qt)` writes a stage's blocks (and sets `w.sk_used`); at the terminal stage Qt is
-/// its P. Returns kIndefinite at the first stage whose reduced input Hessian is clearly not positive definite;
+/// `blocks(st, w, Rt, St, Qt)` writes a stage's blocks and returns whether it wrote St (false: St = 0, not read);
+/// at the terminal stage Qt is its P. Returns kIndefinite at the first stage whose reduced input Hessian is clearly not positive definite;
 /// kSingular when one was singular to working precision and was factorised with a relative 1e-8 added to its
 /// diagonal (the caller may retry with a larger regularisation); kOk otherwise.
 template <class Stages, class Work, class Blocks>
@@ -111,7 +110,7 @@ CholResult riccati_factorize(const Stages& stages, Work& work, Blocks&& blocks) 
         auto& PB = w.PB;
         auto& Rc = w.Rc;
         auto& Qk = w.Qk;
-        blocks(st, w, Rk, Sk, Qk);
+        const bool st_written = blocks(st, w, Rk, Sk, Qk);
         // Only the free inputs enter the recursion: the fixed ones are eliminated exactly.
         const int nf = w.nfree;
         if (w.b_pat.sparse) {
@@ -156,7 +155,7 @@ CholResult riccati_factorize(const Stages& stages, Work& work, Blocks&& blocks) 
           // Each column is accumulated in a local (registers, for the SRBD's 13 states) and stored once.
           for (int a = 0; a < nf; ++a) {
             const int ja = w.free_idx[a];
-            Vec<nx> wa = w.sk_used ? Vec<nx>(Sk.row(ja).transpose()) : Vec<nx>::Zero();
+            Vec<nx> wa = st_written ? Vec<nx>(Sk.row(ja).transpose()) : Vec<nx>::Zero();
             if (sparse_a && w.b_pat.sparse) {
               for (int i = w.b_pat.start[ja]; i < w.b_pat.start[ja + 1]; ++i)
                 axpy(st.B(w.b_pat.rows[i], ja), w.AtP.col(w.b_pat.rows[i]), wa);

@@ -168,7 +168,6 @@ class RiccatiIpm {
   template <class E>
   friend Status detail::mehrotra_loop(E&, const IpmSettings&, const Stopwatch&, SolveInfo&) noexcept;
 
-
   // ---- the pieces the shared Mehrotra loop calls ---------------------------------------------------
   double ipm_residuals() noexcept { return compute_residuals(*qp_, true); }
   bool ipm_converged(double mu) const noexcept { return detail::ipm_converged(settings_, res_, mu); }
@@ -189,7 +188,7 @@ class RiccatiIpm {
   // ---- Newton system: the kernel's Riccati recursion with the barrier terms -----------------------
   detail::CholResult factorize(const Problem& qp, bool barrier) noexcept {
     return detail::riccati_factorize(qp.stages, work_, [&](const auto& st, auto& w, auto& Rt, auto& Stt, auto& Qt) {
-      detail::ipm_barrier_blocks(st, w, reg_, barrier, Rt, Stt, Qt);
+      return detail::ipm_barrier_blocks(st, w, reg_, barrier, Rt, Stt, Qt);
     });
   }
 

@@ -116,18 +116,19 @@ inline void row_bounds(const St& st, int i, double& lo, double& up) noexcept {
 /// callback): Rt = R + reg + J_u'GJ_u, St = S + D'G C, Qt = Q + reg + J_x'GJ_x with G = diag(lam / t) over both
 /// sides of each row; without `barrier` (the convexity probe) only the regularisation. Sets w.inv_t = mask / t
 /// for the iteration's Newton solves (a masked side has t = 1 and mask 0, so every term it enters vanishes).
+/// Returns whether St was written: S + D'G C is identically zero where S = 0 and C = 0 (the SRBD's stages).
 template <class St, class Wk, class MR, class MS, class MQ>
-inline void ipm_barrier_blocks(const St& st, Wk& w, double reg, bool barrier, MR& Rt, MS& Stt, MQ& Qt) noexcept {
+inline bool ipm_barrier_blocks(const St& st, Wk& w, double reg, bool barrier, MR& Rt, MS& Stt, MQ& Qt) noexcept {
   constexpr int nbu = St::nbu, nbx = St::nbx, ng = St::ng, nh = nbu + nbx + ng;
   Rt = st.R;
   Rt.diagonal().array() += reg;
-  w.sk_used = w.has_S || w.has_C;
-  if (w.sk_used) Stt = st.S;
+  const bool st_written = w.has_S || w.has_C;
+  if (st_written) Stt = st.S;
   Qt = st.Q;
   Qt.diagonal().array() += reg;
   if (!barrier) {
     w.gam_h.setZero();
-    return;
+    return st_written;
   }
   // One division per side and iteration: the Newton solves of the iteration multiply by it.
   w.inv_t = w.mask.cwiseQuotient(w.t);
@@ -157,6 +158,7 @@ inline void ipm_barrier_blocks(const St& st, Wk& w, double reg, bool barrier, MR
       }
     }
   }
+  return st_written;
 }
 
 /// A stage's reduced gradient (the recursion's gradient callback): the stationarity residual plus
