@@ -8,9 +8,11 @@ target_link_libraries(legqp_tools_io INTERFACE legqp::legqp nlohmann_json::nlohm
 
 # The solver registry (the tools' runtime table, tools/solver_registry.hpp) and legqp-solve on it. Several TUs so
 # the solver instantiations compile in parallel, once for the CLI and the benchmark: sparse OCP solvers, dense
-# solvers (files and full condensing), and the partially condensed levels per solver and horizon. LEGQP_EVERY_NP (top level) chooses every level or a subset
+# solvers on runtime-sized files, dense solvers on the fixed-size fully condensed problem per horizon, and the
+# partially condensed levels per solver and horizon. LEGQP_EVERY_NP (top level) chooses every level or a subset
 # (tools/compiled_np.hpp); PUBLIC, so the CLI, the benchmark and the tests see the same list.
-add_library(legqp_solver_registry STATIC registry_ocp.cpp registry_dense.cpp
+add_library(legqp_solver_registry STATIC registry_ocp.cpp registry_dense.cpp registry_full_n10.cpp
+            registry_full_n20.cpp
             registry_partial_ipm_n10.cpp registry_partial_ipm_n20.cpp
             registry_partial_admm_n10.cpp registry_partial_admm_n20.cpp)
 target_link_libraries(legqp_solver_registry PUBLIC legqp_tools_io)

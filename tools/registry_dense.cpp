@@ -1,6 +1,7 @@
-// Registry entries of the solvers over DenseQp, instantiated for runtime-sized dense files (see solver_registry.hpp);
-// the same instantiations run the fully condensed OCP files (--ocp FILE --np 0, condensed_prepared.hpp).
-#include "condensed_prepared.hpp"
+// Registry entries of the solvers over DenseQp, instantiated here for runtime-sized dense files (see
+// solver_registry.hpp); their runs of fully condensed OCP files (--ocp FILE --np 0) are the fixed-size
+// instantiations of registry_full_n10.cpp and registry_full_n20.cpp.
+#include "dense_prepared.hpp"
 #include "legqp/solvers/dense/dense_admm.hpp"
 #include "legqp/solvers/dense/dense_ipm.hpp"
 #include "legqp/solvers/dense/dual_active_set.hpp"

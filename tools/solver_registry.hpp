@@ -6,15 +6,18 @@
 /// solver template instantiated for each compiled problem type (`CompiledHorizons`, dense files), wrapped in
 /// a `PreparedSolve` whose virtual calls happen outside the solver. The library itself never includes this.
 ///
-/// The entries are instantiated in two translation units, `registry_ocp.cpp` and `registry_dense.cpp` (library
-/// `legqp_solver_registry`), so the heavy templates compile once, in parallel, for the CLI and the benchmark.
+/// The entries are instantiated in the translation units of library `legqp_solver_registry`: `registry_ocp.cpp`,
+/// `registry_dense.cpp` and the condensed runs (`registry_partial_*.cpp`, `registry_full_n*.cpp`), so the heavy
+/// templates compile once, in parallel, for the CLI and the benchmark.
 /// Adding a solver: in the matching .cpp, include its header, specialise `OptionFields` for its Settings (if new,
 /// in registry_options.hpp when two TUs need it), and add one `out.push_back(ocp_solver_entry<Template>(...))` (or
 /// `dense_solver_entry`) line.
 ///
 /// Condensing (`RunOptions::np`): an OCP entry made with `kWithCondensing` runs 1 <= Np < N through
-/// `PartialCondensing` (levels in compiled_np.hpp, instantiated in registry_partial_*.cpp); a dense entry made
-/// with `kWithCondensing` runs an OCP file at Np = 0 through `FullCondensing`. Two entries of one name, one per
+/// `CondensedSolver` on `PartialCondensing` (levels in compiled_np.hpp, instantiated in registry_partial_*.cpp);
+/// a dense entry made with `kWithCondensing` runs an OCP file at Np = 0 through `CondensedSolver` on
+/// `FullCondensing`, the solver instantiated on the fixed-size condensed `DenseQp` (registry_full_n*.cpp), as
+/// `ConvexMpc<N, 0, Solver>` runs it. Two entries of one name, one per
 /// kind, are merged into one entry that takes both (`admm`: OcpAdmm, and DenseAdmm for Np = 0 and dense files).
 ///
 /// The parts, one concept a file, all included here: run_options.hpp (`RunOptions`, `RunResult`),

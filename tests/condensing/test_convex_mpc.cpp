@@ -1,6 +1,7 @@
 // ConvexMpc<N, Np, Solver>: the same MPC cycle through the sparse, partially condensed and dense paths gives the
 // same optimum, a KKT point of the sparse problem, consistent accessors, a vector-only path equal to the full one,
-// and no heap allocation per cycle. (The refusal of a wrong solver is the compile-fail test in extra.cmake.)
+// and no heap allocation per cycle; CondensedSolver, the cycle ConvexMpc runs, alone. (The refusal of a wrong
+// solver is the compile-fail test in extra.cmake.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -84,6 +85,53 @@ TEST(ConvexMpc, SparsePartialAndDensePathsAgree) {
   check_cycle<ConvexMpc<10, 10, RiccatiIpm>>(in, f, u0);
   check_cycle<ConvexMpc<10, 4, RiccatiIpm>>(in, f, u0);
   check_cycle<ConvexMpc<10, 0, DualActiveSet>>(in, f, u0);
+}
+
+// CondensedSolver is the cycle ConvexMpc runs (the same type, no second instantiation): on the problem the
+// controller built it gives the controller's solution bit for bit; the matrix part is recondensed only when
+// declared, and a stale condensing is caught by the status contract on the original problem, never reported
+// solved; repeated solves do not allocate.
+TEST(CondensedSolver, IsTheCycleOfConvexMpcAndRecondensesWhatIsDeclared) {
+  using Mpc = ConvexMpc<10, 4, RiccatiIpm>;
+  using Core = legqp::CondensedSolver<Mpc::Problem, 4, RiccatiIpm>;
+  static_assert(std::is_same_v<Mpc::Core, Core>);
+  static_assert(std::is_same_v<legqp::CondensedSolver<Mpc::Problem, 0, DualActiveSet>::CondensedQp,
+                               legqp::DenseQp<120, 0, 160>>);
+  const auto settings = legqp::IpmSettings::for_mode(legqp::IpmMode::kBalance);
+  const auto in = legqp::test::random_trot_input<10>(7, 0.03);
+  auto mpc = make_mpc<Mpc>();
+  ASSERT_EQ(mpc->solve(in).status, legqp::Status::kSolved);
+
+  auto core = std::make_unique<Core>(settings);
+  auto sol = std::make_unique<Mpc::ProblemSolution>();
+  const legqp::SolveInfo info = core->solve(mpc->problem(), *sol);
+  ASSERT_EQ(info.status, legqp::Status::kSolved);
+  EXPECT_EQ(info.res_stat, legqp::kkt_residual(mpc->problem(), *sol).stat);
+  EXPECT_EQ(sol->template stage<0>().u, mpc->first_forces());
+  EXPECT_EQ(sol->stages.terminal().x, mpc->solution().stages.terminal().x);
+  EXPECT_EQ(sol->template stage<5>().pi, mpc->solution().template stage<5>().pi);
+
+  // New dynamics (B_1 scaled): declared as matrices, the result is that of a fresh facade.
+  auto moved = std::make_unique<Mpc::Problem>(mpc->problem());
+  moved->template stage<1>().B *= 1.1;
+  auto fresh = std::make_unique<Core>(settings);
+  auto fresh_sol = std::make_unique<Mpc::ProblemSolution>();
+  ASSERT_EQ(fresh->solve(*moved, *fresh_sol).status, legqp::Status::kSolved);
+  auto stale_sol = std::make_unique<Mpc::ProblemSolution>();
+  const legqp::SolveInfo stale =
+      core->solve(*moved, *stale_sol, legqp::WarmStart::kNone, legqp::ProblemChange{false, false, true});
+  EXPECT_NE(stale.status, legqp::Status::kSolved);  // condensed with the old B: not a KKT point of *moved
+  EXPECT_GT(legqp::kkt_residual(*moved, *stale_sol).eq, 1e-6);
+  ASSERT_EQ(core->solve(*moved, *sol, legqp::WarmStart::kNone, legqp::ProblemChange{false, true, true}).status,
+            legqp::Status::kSolved);
+  EXPECT_LT((sol->template stage<0>().u - fresh_sol->template stage<0>().u).lpNorm<Eigen::Infinity>(), 1e-10);
+
+  legqp::test::AllocationWindow w;
+  for (int rep = 0; rep < 3; ++rep) {
+    (void)core->solve(*moved, *sol);
+    (void)core->solve(*moved, *sol, legqp::WarmStart::kPrimalDual, legqp::ProblemChange{false, false, true});
+  }
+  EXPECT_EQ(w.count(), 0u);
 }
 
 }  // namespace

@@ -2,34 +2,21 @@
 /// \file convex_mpc.hpp
 /// \brief `ConvexMpc<N, Np, Solver>`: the SRBD MPC of one control cycle, structure chosen at compile time.
 ///
-/// Builds the sparse MPC QP (`SrbdMpcBuilder<N>`), condenses it as Np says (Np = N: sparse, solved as built;
-/// 1 <= Np < N: partial condensing into Np blocks; Np = 0: full condensing to a dense QP), solves it with
-/// `Solver<CondensedQp>`, expands the solution back to the original variables and hands out the first forces and
-/// the predicted states. A solver that cannot take the chosen structure is refused at compile time.
+/// Builds the sparse MPC QP (`SrbdMpcBuilder<N>`) and runs `CondensedSolver<Problem, Np, Solver>` on it: condensed
+/// as Np says (Np = N: sparse, solved as built; 1 <= Np < N: partial condensing into Np blocks; Np = 0: full
+/// condensing to a dense QP), solved with `Solver<CondensedQp>`, expanded back to the original variables; hands
+/// out the first forces and the predicted states. A solver that cannot take the chosen structure is refused at
+/// compile time.
 
 #include <memory>
-#include <type_traits>
+#include <utility>
 
-#include "legqp/condensing/full_condensing.hpp"
-#include "legqp/condensing/partial_condensing.hpp"
-#include "legqp/core/solver.hpp"
-#include "legqp/core/status.hpp"
+#include "legqp/condensing/condensed_solver.hpp"
 #include "legqp/core/timer.hpp"
 #include "legqp/mpc/srbd_mpc.hpp"
 #include "legqp/qp/kkt.hpp"
 
 namespace legqp {
-
-namespace detail {
-template <int N, int Np>
-struct MpcCondensing {
-  using type = PartialCondensing<MpcLayout<N>, Np>;
-};
-template <int N>
-struct MpcCondensing<N, 0> {
-  using type = FullCondensing<MpcLayout<N>>;
-};
-}  // namespace detail
 
 /// \brief Convex single-rigid-body MPC with horizon N, condensing level Np and a solver template.
 /// \tparam N horizon, \tparam Np 0 (dense), 1..N-1 (partially condensed), N (sparse),
@@ -42,13 +29,6 @@ struct MpcCondensing<N, 0> {
 template <int N, int Np, template <class> class Solver>
 class ConvexMpc {
   static_assert(N >= 1, "ConvexMpc: the horizon N must be at least 1");
-  static_assert(Np >= 0 && Np <= N, "ConvexMpc: Np must be 0 (dense), 1..N-1 (partial condensing) or N (sparse)");
-  static_assert(Np == 0 || solver_traits<Solver>::accepts_ocp,
-                "ConvexMpc: Np >= 1 gives a stage-wise OcpQp, and this solver takes dense QPs only: choose Np = 0 "
-                "(full condensing) for it, or an OCP solver (RiccatiIpm, OcpAdmm) for this Np");
-  static_assert(Np != 0 || solver_traits<Solver>::accepts_dense,
-                "ConvexMpc: Np = 0 gives a dense QP, and this solver takes OcpQp only: choose 1 <= Np <= N for it, "
-                "or a dense solver (DenseIpm, DualActiveSet, GoldfarbIdnani, ProxAlm, OnlineActiveSet) for Np = 0");
 
  public:
   static constexpr int horizon = N;
@@ -60,11 +40,13 @@ class ConvexMpc {
   using Layout = MpcLayout<N>;
   using Problem = OcpQp<Layout>;               ///< the sparse MPC QP
   using ProblemSolution = OcpSolution<Layout>;
-  using Condensing = typename detail::MpcCondensing<N, Np>::type;
-  using CondensedQp = typename Condensing::Target;
-  using CondensedSolution = typename Condensing::TargetSolution;
-  using QpSolverType = Solver<CondensedQp>;
-  using Settings = typename QpSolverType::Settings;
+  /// The condense -> solve -> expand of every cycle (it refuses a solver that cannot take the structure Np gives).
+  using Core = CondensedSolver<Problem, Np, Solver>;
+  using Condensing = typename Core::Condensing;
+  using CondensedQp = typename Core::CondensedQp;
+  using CondensedSolution = typename Core::CondensedSolution;
+  using QpSolverType = typename Core::QpSolverType;
+  using Settings = typename Core::Settings;
 
   /// Takes all memory. The weights and the model can be changed later through `builder()`.
   explicit ConvexMpc(const SrbdParams& params = {}, const MpcWeights& weights = MpcWeights::move(),
@@ -72,20 +54,7 @@ class ConvexMpc {
       : builder_(params, weights),
         qp_(std::make_unique<Problem>()),
         sol_(std::make_unique<ProblemSolution>()),
-        cond_(std::make_unique<Condensing>()) {
-    if constexpr (is_dense) {
-      constexpr auto nv = CondensedQp::kNv, neq = CondensedQp::kNeq, nin = CondensedQp::kNin;
-      cqp_ = std::make_unique<CondensedQp>(nv, neq, nin);
-      csol_ = std::make_unique<CondensedSolution>(nv, neq, nin);
-      solver_ = std::make_unique<QpSolverType>(nv, neq, nin, settings);
-    } else {
-      if constexpr (!is_sparse) {
-        cqp_ = std::make_unique<CondensedQp>();
-        csol_ = std::make_unique<CondensedSolution>();
-      }
-      solver_ = std::make_unique<QpSolverType>(settings);
-    }
-  }
+        core_(std::make_unique<Core>(settings)) {}
 
   /// One MPC cycle: build (matrices and vectors), condense, solve, expand. `ws` is passed to the solver, which
   /// starts from the previous cycle's (condensed) solution when asked to. The returned `res_*` are the KKT
@@ -139,23 +108,23 @@ class ConvexMpc {
   [[nodiscard]] const ProblemSolution& solution() const noexcept { return *sol_; }
   /// The problem the solver saw (for Np = N, the sparse problem itself) and its solution.
   [[nodiscard]] const CondensedQp& condensed_problem() const noexcept {
-    if constexpr (is_sparse) return *qp_; else return *cqp_;
+    if constexpr (is_sparse) return *qp_; else return core_->condensed_problem();
   }
   [[nodiscard]] const CondensedSolution& condensed_solution() const noexcept {
-    if constexpr (is_sparse) return *sol_; else return *csol_;
+    if constexpr (is_sparse) return *sol_; else return std::as_const(*core_).condensed_solution();
   }
   /// Objective of the sparse problem at the expanded solution.
   [[nodiscard]] double objective() const noexcept { return legqp::objective(*qp_, *sol_); }
 
   [[nodiscard]] Builder& builder() noexcept { return builder_; }
-  [[nodiscard]] QpSolverType& solver() noexcept { return *solver_; }
-  [[nodiscard]] Settings& settings() noexcept { return solver_->settings(); }
+  [[nodiscard]] QpSolverType& solver() noexcept { return core_->solver(); }
+  [[nodiscard]] Settings& settings() noexcept { return core_->settings(); }
 
   /// Wall times of the last cycle's phases in microseconds.
   [[nodiscard]] double build_us() const noexcept { return build_us_; }
-  [[nodiscard]] double condense_us() const noexcept { return condense_us_; }
-  [[nodiscard]] double solve_us() const noexcept { return solve_us_; }
-  [[nodiscard]] double expand_us() const noexcept { return expand_us_; }
+  [[nodiscard]] double condense_us() const noexcept { return core_->condense_us(); }
+  [[nodiscard]] double solve_us() const noexcept { return core_->solve_us(); }
+  [[nodiscard]] double expand_us() const noexcept { return core_->expand_us(); }
 
  private:
   SolveInfo run(const Input& in, bool matrices, WarmStart ws) noexcept {
@@ -166,42 +135,17 @@ class ConvexMpc {
     return run_condensed(matrices, ws);
   }
 
-  /// Condense (the matrices too when `matrices`), solve, expand the problem in qp_.
+  /// Condense, solve, expand the problem in qp_. Without the matrix part rebuilt, the weights and the dynamics
+  /// are the last cycle's: only the bounds (and the vectors) are declared changed.
   SolveInfo run_condensed(bool matrices, WarmStart ws) noexcept {
-    Stopwatch sw;
-    if constexpr (!is_sparse) {
-      if (matrices) cond_->condense_matrices(*qp_, *cqp_);
-      cond_->condense_vectors(*qp_, *cqp_);
-    }
-    condense_us_ = 1e6 * sw.elapsed();
-    sw.restart();
-    SolveInfo info;
-    // Without the matrix part rebuilt, the weights and the dynamics (condensed: every matrix) are the last cycle's.
-    const ProblemChange change{matrices, matrices, true};
-    if constexpr (is_sparse) {
-      info = solve_declaring(*solver_, *qp_, *sol_, ws, change);
-    } else {
-      info = solve_declaring(*solver_, *cqp_, *csol_, ws, change);
-    }
-    solve_us_ = 1e6 * sw.elapsed();
-    sw.restart();
-    if constexpr (!is_sparse) {
-      cond_->expand(*qp_, *csol_, *sol_);
-      // The contract holds for the problem the user posed, not only the condensed one the solver saw.
-      apply_contract(info, kkt_residual(*qp_, *sol_), solver_->kkt_tolerance());
-    }
-    expand_us_ = 1e6 * sw.elapsed();
-    return info;
+    return core_->solve(*qp_, *sol_, ws, ProblemChange{matrices, matrices, true});
   }
 
   Builder builder_;
   std::unique_ptr<Problem> qp_;
   std::unique_ptr<ProblemSolution> sol_;
-  std::unique_ptr<Condensing> cond_;
-  std::unique_ptr<CondensedQp> cqp_;
-  std::unique_ptr<CondensedSolution> csol_;
-  std::unique_ptr<QpSolverType> solver_;
-  double build_us_ = 0.0, condense_us_ = 0.0, solve_us_ = 0.0, expand_us_ = 0.0;
+  std::unique_ptr<Core> core_;
+  double build_us_ = 0.0;
 };
 
 }  // namespace legqp

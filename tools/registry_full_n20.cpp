@@ -1,0 +1,19 @@
+// The dense solvers on the reference problem of horizon N = 20 fully condensed (--ocp FILE --np 0): each on the
+// fixed-size condensed DenseQp, through CondensedSolver, as ConvexMpc<20, 0, Solver> runs it. One TU per horizon
+// beside registry_dense.cpp (the runtime-sized files), so that the instantiations compile side by side.
+#include "condensed_prepared.hpp"
+#include "legqp/solvers/dense/dense_admm.hpp"
+#include "legqp/solvers/dense/dense_ipm.hpp"
+#include "legqp/solvers/dense/dual_active_set.hpp"
+#include "legqp/solvers/dense/goldfarb_idnani.hpp"
+#include "legqp/solvers/dense/online_active_set.hpp"
+#include "legqp/solvers/dense/prox_alm.hpp"
+
+namespace legqp::tools {
+LEGQP_TOOLS_INSTANTIATE_FULL(DualActiveSet, 20, DualActiveSetSettings);
+LEGQP_TOOLS_INSTANTIATE_FULL(GoldfarbIdnani, 20, GoldfarbIdnaniSettings);
+LEGQP_TOOLS_INSTANTIATE_FULL(OnlineActiveSet, 20, OnlineActiveSetSettings);
+LEGQP_TOOLS_INSTANTIATE_FULL(ProxAlm, 20, ProxAlmSettings);
+LEGQP_TOOLS_INSTANTIATE_FULL(DenseIpm, 20, IpmSettings);
+LEGQP_TOOLS_INSTANTIATE_FULL(DenseAdmm, 20, AdmmSettings);
+}  // namespace legqp::tools
