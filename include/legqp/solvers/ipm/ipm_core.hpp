@@ -15,8 +15,10 @@
 
 #include "legqp/core/status.hpp"
 #include "legqp/core/storage.hpp"
+#include "legqp/core/numeric.hpp"
 #include "legqp/core/timer.hpp"
 #include "legqp/kernels/cholesky.hpp"
+#include "legqp/kernels/constraint_sides.hpp"
 #include "legqp/kernels/triangular.hpp"
 #include "legqp/solvers/ipm_settings.hpp"
 
@@ -90,6 +92,145 @@ inline double mehrotra_sigma(double mu_aff, double mu) noexcept {
 
 /// Smallest value a slack or multiplier keeps after an update (HPIPM lam_min / t_min).
 inline constexpr double kIpmFloor = 1e-16;
+
+/// \brief A block of constraint sides (kernels/constraint_sides.hpp: bounds d, mask, the row-to-side map) with
+/// the IPM's slack t and multiplier lam of each side, the sides' residual rd (v - lo - t on a lower side, up - v - t
+/// on an upper one), the complementarity right-hand side rm, the Newton step (dt, dlam) and the affine step's
+/// second-order term corr, all in the sides' order; and the operations on them that are the same in both IPMs.
+/// RiccatiIpm has one per stage (rows [u(idxbu); x(idxbx); C x + D u]), DenseIpm one ([x; C x]).
+template <int NB0, int NB1, int NG>
+struct IpmSides : ConstraintSides<NB0, NB1, NG> {
+  using Sides = ConstraintSides<NB0, NB1, NG>;
+  using Sides::NC, Sides::d, Sides::mask, Sides::rows, Sides::upper;
+
+  BigVec<NC> t, lam, rd, rm, dt, dlam, corr;
+
+  explicit IpmSides(int nb0 = NB0, int nb1 = NB1, int ng = NG) : Sides(nb0, nb1, ng) {
+    for (auto* p : {&t, &lam, &rd, &rm, &dt, &dlam, &corr}) allocate(*p, 2 * rows());
+    t.setOnes();
+  }
+
+  /// No multipliers, unit slacks, no step (the zero point's sides).
+  void reset() noexcept {
+    lam.setZero();
+    t.setOnes();
+    dt.setZero();
+    dlam.setZero();
+  }
+
+  /// Moves box variable z of row i inside its box by thr (HPIPM's t0_init = 2 rule): to the middle of a box
+  /// narrower than 2 thr, else at least thr off each finite side.
+  void push_inside(int i, double& z, double thr) const noexcept {
+    const double lo = d[i], up = d[upper(i)];
+    const bool hl = mask[i] != 0.0, hu = mask[upper(i)] != 0.0;
+    if (hl && hu && up - lo < 2.0 * thr) {
+      z = 0.5 * (lo + up);
+    } else {
+      if (hl && z < lo + thr) z = lo + thr;
+      if (hu && z > up - thr) z = up - thr;
+    }
+  }
+
+  /// Starts every side from the row values v (init_side: slack v - lo or up - v, floored at tmin).
+  template <class V>
+  void init(const V& v, double tmin, double mu0, bool keep_dual) noexcept {
+    const int h = rows();
+    for (int i = 0; i < h; ++i) {
+      init_side(mask[i], t[i], lam[i], v[i] - d[i], tmin, mu0, keep_dual);
+      init_side(mask[h + i], t[h + i], lam[h + i], d[h + i] - v[i], tmin, mu0, keep_dual);
+    }
+  }
+
+  /// rd from the row values v: v - lo - t on lower sides, up - v - t on upper ones, 0 where no constraint.
+  template <class V>
+  void residuals(const V& v) noexcept {
+    const int h = rows();
+    for (int i = 0; i < h; ++i) {
+      const int u = h + i;
+      rd[i] = mask[i] != 0.0 ? v[i] - d[i] - t[i] : 0.0;
+      rd[u] = mask[u] != 0.0 ? d[u] - v[i] - t[u] : 0.0;
+    }
+  }
+
+  /// rm = lam t (+ dt_aff dlam_aff with `second_order`) - target on the constraint sides, 0 elsewhere.
+  void comp_rhs(double target, bool second_order) noexcept {
+    for (int i = 0; i < 2 * rows(); ++i)
+      rm[i] = mask[i] != 0.0 ? lam[i] * t[i] - target + (second_order ? corr[i] : 0.0) : 0.0;
+  }
+
+  /// Keeps the affine step's second-order term dt dlam for the corrector.
+  void store_corr() noexcept { corr = dt.cwiseProduct(dlam); }
+
+  /// The ratio test on this block: ap, ad shortened so that t + ap dt >= 0 and lam + ad dlam >= 0.
+  void step_lengths(double& ap, double& ad) const noexcept {
+    ap = max_step(t, dt, mask, ap);
+    ad = max_step(lam, dlam, mask, ad);
+  }
+
+  /// Sum of the complementarity products after a trial step (ap on t, ad on lam).
+  [[nodiscard]] double trial_comp(double ap, double ad) const noexcept {
+    return trial_comp_sum(lam, dlam, t, dt, mask, ap, ad);
+  }
+
+  /// t += a dt on the constraint sides, floored at kIpmFloor.
+  void step_slacks(double a) noexcept {
+    for (int i = 0; i < 2 * rows(); ++i)
+      if (mask[i] != 0.0) t[i] = std::max(t[i] + a * dt[i], kIpmFloor);
+  }
+  /// lam += a dlam on the constraint sides, floored at kIpmFloor.
+  void step_multipliers(double a) noexcept {
+    for (int i = 0; i < 2 * rows(); ++i)
+      if (mask[i] != 0.0) lam[i] = std::max(lam[i] + a * dlam[i], kIpmFloor);
+  }
+
+  /// Whether every slack and multiplier is finite.
+  [[nodiscard]] bool finite() const noexcept { return legqp::all_finite(lam) && legqp::all_finite(t); }
+
+  /// The largest multiplier of a side that is a constraint (0 when none is).
+  [[nodiscard]] double largest_multiplier() const noexcept {
+    double m = 0.0;
+    for (int i = 0; i < 2 * rows(); ++i) m = std::max(m, mask[i] * lam[i]);
+    return m;
+  }
+
+  // ---- the infeasibility certificates' pieces --------------------------------------------------------------
+  /// The multipliers' part of a primal infeasibility ray: y_i = lam_u - lam_l of each row (what J' maps to the
+  /// variables), and cut += lo'lam_l - up'lam_u over the constraint sides.
+  template <class Y>
+  void ray_multipliers(Y& y, double& cut) const noexcept {
+    const int h = rows();
+    for (int i = 0; i < h; ++i) {
+      const double ll = mask[i] * lam[i], lu = mask[h + i] * lam[h + i];
+      y[i] = lu - ll;
+      if (ll != 0.0) cut += d[i] * ll;
+      if (lu != 0.0) cut -= d[h + i] * lu;
+    }
+  }
+
+  /// Whether the row values v of a direction lie in the recession cone of the constraint sides (to tol): no
+  /// lower side below -tol, no upper side above tol.
+  template <class V>
+  [[nodiscard]] bool in_recession_cone(const V& v, double tol) const noexcept {
+    const int h = rows();
+    for (int i = 0; i < h; ++i) {
+      if (mask[i] != 0.0 && v[i] < -tol) return false;
+      if (mask[h + i] != 0.0 && v[i] > tol) return false;
+    }
+    return true;
+  }
+};
+
+/// The primal infeasibility test of both IPMs on a diverging multiplier iterate of size nd (sj, sb: the scales of
+/// the rows and of the right-hand sides): w, the multipliers' part of stationarity, vanishes on the free variables
+/// (|w_free| = wfree) while cut, what w'x - (bounds and right-hand sides)'(multipliers) would be at every feasible x
+/// with the sign turned, is positive by a margin: then no feasible x exists.
+inline bool primal_ray(double wfree, double cut, double nd, double sj, double sb) noexcept {
+  return wfree <= 1e-9 * sj * nd && cut > 1e-6 * sb * nd;
+}
+
+/// The relative tolerance of the dual (unboundedness) test of both IPMs: along the direction d the cost descends
+/// (g'd < -kRayTol |g|), H d, the equalities' A d and the sides' recession cone hold to kRayTol of their scales.
+inline constexpr double kRayTol = 1e-6;
 
 /// \brief The Mehrotra predictor-corrector iteration shared by the IPM solvers (HPIPM's delta form with the
 /// conditional corrector and its step rule). `E` supplies the structure-specific pieces:
