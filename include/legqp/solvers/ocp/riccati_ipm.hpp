@@ -194,16 +194,11 @@ class RiccatiIpm {
 
   // Complementarity right-hand side: rm = lam t (+ dt_aff dlam_aff) - target on real sides.
   void set_comp_rhs(double target, bool second_order) noexcept {
-    for_each_stage(
-        [&](int, auto& w) {
-          for (int i = 0; i < w.rm.size(); ++i)
-            w.rm[i] = w.mask[i] != 0.0 ? w.lam[i] * w.t[i] - target + (second_order ? w.corr[i] : 0.0) : 0.0;
-        },
-        work_);
+    for_each_stage([&](int, auto& w) { w.comp_rhs(target, second_order); }, work_);
   }
 
   void store_corr() noexcept {
-    for_each_stage([&](int, auto& w) { w.corr = w.dt.cwiseProduct(w.dlam); }, work_);
+    for_each_stage([&](int, auto& w) { w.store_corr(); }, work_);
   }
 
   // Solves the Newton system with the current factorisation and right-hand sides; fills the step.
@@ -222,20 +217,14 @@ class RiccatiIpm {
   void step_lengths(double& ap, double& ad) noexcept {
     ap = 1.0;
     ad = 1.0;
-    for_each_stage(
-        [&](int, auto& w) {
-          ap = detail::max_step(w.t, w.dt, w.mask, ap);
-          ad = detail::max_step(w.lam, w.dlam, w.mask, ad);
-        },
-        work_);
+    for_each_stage([&](int, auto& w) { w.step_lengths(ap, ad); }, work_);
     if (!settings_.split_step) ap = ad = std::min(ap, ad);
   }
 
   double trial_mu(double ap, double ad) noexcept {
     if (num_sides_ == 0) return 0.0;
     double s = 0.0;
-    for_each_stage([&](int, auto& w) { s += detail::trial_comp_sum(w.lam, w.dlam, w.t, w.dt, w.mask, ap, ad); },
-                   work_);
+    for_each_stage([&](int, auto& w) { s += w.trial_comp(ap, ad); }, work_);
     return s / num_sides_;
   }
 
@@ -244,8 +233,7 @@ class RiccatiIpm {
         [&](int k, auto& w) {
           w.u += a * w.du;
           if (k > 0) w.x += a * w.dx;
-          for (int i = 0; i < w.t.size(); ++i)
-            if (w.mask[i] != 0.0) w.t[i] = std::max(w.t[i] + a * w.dt[i], detail::kIpmFloor);
+          w.step_slacks(a);
         },
         work_);
   }
@@ -253,8 +241,7 @@ class RiccatiIpm {
     for_each_stage(
         [&](int, auto& w) {
           w.pi += a * w.dpi;
-          for (int i = 0; i < w.lam.size(); ++i)
-            if (w.mask[i] != 0.0) w.lam[i] = std::max(w.lam[i] + a * w.dlam[i], detail::kIpmFloor);
+          w.step_multipliers(a);
         },
         work_);
   }
@@ -263,8 +250,7 @@ class RiccatiIpm {
     bool ok = true;
     for_each_stage(
         [&](int, auto& w) {
-          ok = ok && legqp::all_finite(w.u) && legqp::all_finite(w.x) && legqp::all_finite(w.pi) &&
-               legqp::all_finite(w.lam) && legqp::all_finite(w.t);
+          ok = ok && legqp::all_finite(w.u) && legqp::all_finite(w.x) && legqp::all_finite(w.pi) && w.finite();
         },
         work_);
     return ok && std::isfinite(mu_);

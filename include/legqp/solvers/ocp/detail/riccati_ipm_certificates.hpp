@@ -37,14 +37,7 @@ bool primal_certificate(const Problem& qp, Work& work, double nd, double sj, dou
           cut += st.b.dot(w.pi);
         }
         Vec<nh> y;
-        for (int i = 0; i < nh; ++i) {
-          double lo, up;
-          detail::row_bounds(st, i, lo, up);
-          const double ll = w.mask[i] * w.lam[i], lu = w.mask[nh + i] * w.lam[nh + i];
-          y[i] = lu - ll;
-          if (ll != 0.0) cut += lo * ll;
-          if (lu != 0.0) cut -= up * lu;
-        }
+        w.ray_multipliers(y, cut);
         detail::add_jt(st, w, y, w.du, w.dx);
       },
       qp.stages, work);
@@ -72,13 +65,13 @@ bool primal_certificate(const Problem& qp, Work& work, double nd, double sj, dou
         }
       },
       work);
-  return wfree <= 1e-9 * sj * nd && cut > 1e-6 * sb * nd;
+  return primal_ray(wfree, cut, nd, sj, sb);
 }
 
 /// The dual test of `certificate` (nz: the size of the primal iterate; sj, sg: scales of the rows and gradient).
 template <class Problem, class Work>
 bool dual_certificate(const Problem& qp, Work& work, double nz, double sj, double sg) noexcept {
-  constexpr double eps = 1e-6;
+  constexpr double eps = kRayTol;
   double gd = 0.0, hd = 0.0, eq = 0.0, hscale = 1.0;
   bool in_cone = true;
   // The direction: free inputs and the states that are variables, scaled to unit norm.
@@ -107,10 +100,7 @@ bool dual_certificate(const Problem& qp, Work& work, double nz, double sj, doubl
         hd = std::max(hd, max_abs(hx));
         Vec<nh> v;
         detail::constraint_values(st, w, w.du, w.dx, v);
-        for (int i = 0; i < nh; ++i) {
-          if (w.mask[i] != 0.0 && v[i] < -eps * sj) in_cone = false;
-          if (w.mask[nh + i] != 0.0 && v[i] > eps * sj) in_cone = false;
-        }
+        if (!w.in_recession_cone(v, eps * sj)) in_cone = false;
       },
       qp.stages, work);
   if (!in_cone || !(gd < -eps * sg)) return false;
@@ -160,7 +150,7 @@ std::optional<Status> certificate(const Problem& qp, Work& work) noexcept {
       [&](int k, auto& w) {
         using Wk = std::remove_cvref_t<decltype(w)>;
         if constexpr (Wk::nxn > 0) nd = std::max(nd, w.pi.template lpNorm<Eigen::Infinity>());
-        for (int i = 0; i < Wk::nc; ++i) nd = std::max(nd, w.mask[i] * w.lam[i]);
+        nd = std::max(nd, w.largest_multiplier());
         for (int j = 0; j < Wk::nu; ++j)
           if (w.fixed[j] == 0.0) nz = std::max(nz, std::abs(w.u[j]));
         if (k > 0 || !(Problem::nx0 > 0)) nz = std::max(nz, max_abs(w.x));
@@ -172,18 +162,12 @@ std::optional<Status> certificate(const Problem& qp, Work& work) noexcept {
   for_each_stage(
       [&](int, const auto& st, auto& w) {
         using St = std::remove_cvref_t<decltype(st)>;
-        constexpr int nh = St::nbu + St::nbx + St::ng;
         if constexpr (St::nx_next > 0) {
           sj = std::max(sj, 1.0 + std::max(max_abs(st.A), max_abs(st.B)));
           sb = std::max(sb, 1.0 + st.b.template lpNorm<Eigen::Infinity>());
         }
         if constexpr (St::ng > 0) sj = std::max(sj, 1.0 + std::max(max_abs(st.C), max_abs(st.D)));
-        for (int i = 0; i < nh; ++i) {
-          double lo, up;
-          detail::row_bounds(st, i, lo, up);
-          if (w.mask[i] != 0.0) sb = std::max(sb, 1.0 + std::abs(lo));
-          if (w.mask[nh + i] != 0.0) sb = std::max(sb, 1.0 + std::abs(up));
-        }
+        sb = std::max(sb, 1.0 + w.largest_bound());
         for (int j = 0; j < St::nu; ++j) sg = std::max(sg, 1.0 + std::abs(st.r[j]));
         for (int j = 0; j < St::nx; ++j) sg = std::max(sg, 1.0 + std::abs(st.q[j]));
       },

@@ -36,10 +36,7 @@ void set_point_zero(const Problem& qp, Work& work) noexcept {
         w.x.setZero();
         if (k == 0) set_x0(qp, w);
         w.pi.setZero();
-        w.lam.setZero();
-        w.t.setOnes();
-        w.dt.setZero();
-        w.dlam.setZero();
+        w.reset();
       },
       work);
 }
@@ -52,29 +49,16 @@ void init_slacks(const Problem& qp, Work& work, double mu0, bool keep_dual) noex
       [&](int k, const auto& st, auto& w) {
         using St = std::remove_cvref_t<decltype(st)>;
         constexpr int nbu = St::nbu, nbx = St::nbx, nh = St::nbu + St::nbx + St::ng;
-        // Push boxed variables inside their boxes.
+        // Push boxed variables inside their boxes (not x_0, which is given).
         for (int i = 0; i < nbu + nbx; ++i) {
-          if (w.mask[i] == 0.0 && w.mask[nh + i] == 0.0) continue;
-          double lo, up;
-          detail::row_bounds(st, i, lo, up);
-          double& z = i < nbu ? w.u[st.idxbu[i]] : w.x[st.idxbx[i - nbu]];
-          if (i >= nbu && k == 0) continue;
-          const bool hl = w.mask[i] != 0.0, hu = w.mask[nh + i] != 0.0;
-          if (hl && hu && up - lo < 2.0 * thr) {
-            z = 0.5 * (lo + up);
-          } else {
-            if (hl && z < lo + thr) z = lo + thr;
-            if (hu && z > up - thr) z = up - thr;
-          }
+          if (w.row_unmasked(i) || (i >= nbu && k == 0)) continue;
+          const SideRow row = w.row(i);
+          double& z = row.kind == SideRowKind::kBox0 ? w.u[st.idxbu[row.index]] : w.x[st.idxbx[row.index]];
+          w.push_inside(i, z, thr);
         }
         Vec<nh> v;
         detail::constraint_values(st, w, w.u, w.x, v);
-        for (int i = 0; i < nh; ++i) {
-          double lo, up;
-          detail::row_bounds(st, i, lo, up);
-          init_side(w.mask[i], w.t[i], w.lam[i], v[i] - lo, thr, mu0, keep_dual);
-          init_side(w.mask[nh + i], w.t[nh + i], w.lam[nh + i], up - v[i], thr, mu0, keep_dual);
-        }
+        w.init(v, thr, mu0, keep_dual);
       },
       qp.stages, work);
 }
@@ -86,18 +70,12 @@ void load_warm(const Problem& qp, Work& work, const Solution& sol, bool dual, do
   for_each_stage(
       [&](int k, auto& w, const auto& s) {
         using Wk = std::remove_cvref_t<decltype(w)>;
-        constexpr int nbu = Wk::nbu, nbx = Wk::nbx, ng = Wk::ng, nh = Wk::nh;
         for (int j = 0; j < Wk::nu; ++j) w.u[j] = w.fixed[j] != 0.0 ? w.ufix[j] : s.u[j];
         w.x = s.x;
         if (k == 0) set_x0(qp, w);
         if (dual) {
           w.pi = s.pi;
-          w.lam.template segment<nbu>(0) = s.lam_lbu;
-          w.lam.template segment<nbx>(nbu) = s.lam_lbx;
-          w.lam.template segment<ng>(nbu + nbx) = s.lam_lg;
-          w.lam.template segment<nbu>(nh) = s.lam_ubu;
-          w.lam.template segment<nbx>(nh + nbu) = s.lam_ubx;
-          w.lam.template segment<ng>(nh + nbu + nbx) = s.lam_ug;
+          w.stack(w.lam, s.lam_lbu, s.lam_ubu, s.lam_lbx, s.lam_ubx, s.lam_lg, s.lam_ug);
         } else {
           w.pi.setZero();
         }
@@ -123,12 +101,7 @@ void load_warm(const Problem& qp, Work& work, const Solution& sol, bool dual, do
         constexpr int nh = St::nbu + St::nbx + St::ng;
         Vec<nh> v;
         detail::constraint_values(st, w, w.u, w.x, v);
-        for (int i = 0; i < nh; ++i) {
-          double lo, up;
-          detail::row_bounds(st, i, lo, up);
-          init_side(w.mask[i], w.t[i], w.lam[i], v[i] - lo, floor_t, 0.0, true);
-          init_side(w.mask[nh + i], w.t[nh + i], w.lam[nh + i], up - v[i], floor_t, 0.0, true);
-        }
+        w.init(v, floor_t, 0.0, true);
       },
       qp.stages, work);
 }
@@ -154,14 +127,7 @@ double compute_residuals(const Problem& qp, Work& work, bool with_ineq, int num_
         if (with_ineq) {
           Vec<nh> v;
           detail::constraint_values(st, w, w.u, w.x, v);
-          detail::for_each_row_block(st, [&](auto offset, const auto& lo, const auto& up) {
-            constexpr int o = decltype(offset)::value;
-            for (int i = 0; i < static_cast<int>(lo.size()); ++i) {
-              const int l = o + i, u = nh + o + i;
-              w.rd[l] = w.mask[l] != 0.0 ? v[l] - lo[i] - w.t[l] : 0.0;
-              w.rd[u] = w.mask[u] != 0.0 ? up[i] - v[l] - w.t[u] : 0.0;
-            }
-          });
+          w.residuals(v);
           const Vec<nh> y = w.lam.template tail<nh>() - w.lam.template head<nh>();
           detail::add_jt(st, w, y, w.ru, w.rx);
           if constexpr (nh > 0) {
@@ -214,12 +180,7 @@ void write_solution(const Problem& qp, Work& work, Solution& sol) noexcept {
         if (k == 0) set_x0_sol(qp, s);
         s.pi = w.pi;
         const Vec<2 * nh> lam = w.lam.cwiseProduct(w.mask);
-        s.lam_lbu = lam.template segment<nbu>(0);
-        s.lam_lbx = lam.template segment<nbx>(nbu);
-        s.lam_lg = lam.template segment<ng>(nbu + nbx);
-        s.lam_ubu = lam.template segment<nbu>(nh);
-        s.lam_ubx = lam.template segment<nbx>(nh + nbu);
-        s.lam_ug = lam.template segment<ng>(nh + nbu + nbx);
+        w.unstack(lam, s.lam_lbu, s.lam_ubu, s.lam_lbx, s.lam_ubx, s.lam_lg, s.lam_ug);
         if (w.fixed.sum() == 0.0) return;
         // Multipliers of eliminated bounds: the stationarity residual of a fixed input goes to its box.
         Vec<St::nu> gu = st.r;

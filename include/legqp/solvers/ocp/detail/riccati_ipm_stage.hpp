@@ -1,8 +1,9 @@
 #pragma once
 /// \file riccati_ipm_stage.hpp
 /// \brief RiccatiIpm's stage workspace and the stage-level pieces of its Newton system: the constraint rows of a
-/// stage (values, transposed products, bounds by side), the barrier terms that enter the Riccati recursion's
-/// stage blocks, the reduced gradient, and the recovery of the sides' step after the recursion's solve.
+/// stage (values, transposed products; their bounds are the stage's sides, kernels/constraint_sides.hpp), the
+/// barrier terms that enter the Riccati recursion's stage blocks, the reduced gradient, and the recovery of the
+/// sides' step after the recursion's solve.
 
 #include <Eigen/Core>
 #include <array>
@@ -11,41 +12,33 @@
 #include "legqp/core/storage.hpp"
 #include "legqp/kernels/gemm.hpp"
 #include "legqp/kernels/riccati.hpp"
+#include "legqp/solvers/ipm/ipm_core.hpp"
 
 namespace legqp::detail {
 
 /// Workspace of one stage of the Riccati IPM: the recursion's part (RiccatiStage: free inputs, factor, step) and
-/// the IPM's (iterate, sides, residuals). Constraint sides are ordered [lower (nh); upper (nh)] with
-/// nh = nbu + nbx + ng rows ordered [input boxes; state boxes; general rows].
+/// the IPM's: the iterate, and the stage's constraint sides with their slacks, multipliers, residuals and step
+/// (IpmSides over the nh = nbu + nbx + ng rows [input boxes; state boxes; general rows], sides ordered
+/// [lower (nh); upper (nh)]).
 template <class Shape>
-struct RiccatiIpmStage : RiccatiStage<Shape> {
+struct RiccatiIpmStage : RiccatiStage<Shape>, IpmSides<Shape::nbu, Shape::nbx, Shape::ng> {
   static constexpr int nx = Shape::nx, nu = Shape::nu, nbu = Shape::nbu, nbx = Shape::nbx, ng = Shape::ng,
                        nxn = Shape::nx_next;
   static constexpr int nh = nbu + nbx + ng, nc = 2 * nh;
-  // iterate
+  // iterate (t and lam are the sides')
   Vec<nu> u = Vec<nu>::Zero();
   Vec<nx> x = Vec<nx>::Zero();
   Vec<nxn> pi = Vec<nxn>::Zero();
-  Vec<nc> t = Vec<nc>::Ones();
-  Vec<nc> lam = Vec<nc>::Zero();
-  // structure: which sides are constraints, which inputs are fixed (eliminated)
-  Vec<nc> mask = Vec<nc>::Zero();
+  // structure: which inputs are fixed (eliminated); which sides are constraints is the sides' mask
   Vec<nu> fixed = Vec<nu>::Zero();
   Vec<nu> ufix = Vec<nu>::Zero();
   bool has_C = false;
   bool has_S = true;   // S has a nonzero (the SRBD's has none): found whenever the Hessian may have changed
   std::array<int, ng * nu> d_cols{};  // nonzero columns of each row of D (rows touch few inputs)
   std::array<int, ng> d_count{};
-  // residuals: stationarity in u and x (the dynamics' is the kernel's rb), inequalities (v - lo - t,
-  // up - v - t), complementarity right-hand side
+  // residuals: stationarity in u and x (the dynamics' is the kernel's rb; the sides' rd and rm are the sides')
   Vec<nu> ru = Vec<nu>::Zero();
   Vec<nx> rx = Vec<nx>::Zero();
-  Vec<nc> rd = Vec<nc>::Zero();
-  Vec<nc> rm = Vec<nc>::Zero();
-  // Newton step of the sides (du, dx, dpi are the kernel's), and the affine step's second-order term
-  Vec<nc> dt = Vec<nc>::Zero();
-  Vec<nc> dlam = Vec<nc>::Zero();
-  Vec<nc> corr = Vec<nc>::Zero();
   Vec<nh> gam_h = Vec<nh>::Zero();  // lam/t summed over both sides of each row
   Vec<nc> inv_t = Vec<nc>::Zero();  // mask / t, set with the barrier terms: t is fixed within an iteration
 
@@ -83,32 +76,6 @@ inline void add_jt(const St& st, const Wk& wk, const Y& y, GU& gu, GX& gx) noexc
   if constexpr (ng > 0) {
     detail::gemm_add(gu, st.D.transpose(), y.template segment<ng>(nbu + nbx));
     if (wk.has_C) detail::gemm_add(gx, st.C.transpose(), y.template segment<ng>(nbu + nbx));
-  }
-}
-
-/// Calls f(offset, lo, up) for each nonempty row block of a stage ([input boxes; state boxes; general rows], at
-/// compile-time offsets into the nh rows) with its bound vectors: loops over a block have fixed bounds and no
-/// branch on the row kind, so they vectorise.
-template <class St, class F>
-inline void for_each_row_block(const St& st, F&& f) noexcept {
-  if constexpr (St::nbu > 0) f(std::integral_constant<int, 0>{}, st.lbu, st.ubu);
-  if constexpr (St::nbx > 0) f(std::integral_constant<int, St::nbu>{}, st.lbx, st.ubx);
-  if constexpr (St::ng > 0) f(std::integral_constant<int, St::nbu + St::nbx>{}, st.lg, st.ug);
-}
-
-/// Bound of side i (lower sides first) as stored in the problem.
-template <class St>
-inline void row_bounds(const St& st, int i, double& lo, double& up) noexcept {
-  constexpr int nbu = St::nbu, nbx = St::nbx;
-  if (i < nbu) {
-    lo = st.lbu[i];
-    up = st.ubu[i];
-  } else if (i < nbu + nbx) {
-    lo = st.lbx[i - nbu];
-    up = st.ubx[i - nbu];
-  } else {
-    lo = st.lg[i - nbu - nbx];
-    up = st.ug[i - nbu - nbx];
   }
 }
 

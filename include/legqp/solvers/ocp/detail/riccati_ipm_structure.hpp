@@ -74,33 +74,33 @@ bool analyse(const Problem& qp, Work& work, int& num_sides) noexcept {
           for (int g = 0; g < ng; ++g)
             if (st.D(g, j) != 0.0) w.d_cols[g * nu + w.d_count[g]++] = j;
         }
+        // The sides' bounds, once per analysis: the iteration reads them from here.
+        w.stack(w.d, st.lbu, st.ubu, st.lbx, st.ubx, st.lg, st.ug);
         for (int i = 0; i < nh; ++i) {
-          double lo, up;
-          detail::row_bounds(st, i, lo, up);
+          const SideRow row = w.row(i);
           bool drop = false;
           double val = 0.0;
-          if (i < nbu) {
-            const int j = st.idxbu[i];
+          if (row.kind == SideRowKind::kBox0) {
+            const int j = st.idxbu[row.index];
             if (w.fixed[j] != 0.0) {
               drop = true;
               val = w.ufix[j];
             }
-          } else if (i >= nbu + nbx) {
+          } else if (row.kind == SideRowKind::kGeneral) {
             if constexpr (ng > 0) {
-              const int g = i - nbu - nbx;
+              const int g = row.index;
               drop = w.d_count[g] == 0 && (k == 0 || !w.has_C || st.C.row(g).cwiseAbs().maxCoeff() == 0.0);
               if (drop) val = fixed_row_value(qp, st, w, g, k);
             }
           }
           if (drop) {
-            if (!fixed_value_admissible(val, lo, up)) feasible = false;
-            w.mask[i] = w.mask[nh + i] = 0.0;
+            if (!fixed_value_admissible(val, w.lo(i), w.up(i))) feasible = false;
+            w.unmask_row(i);
           } else {
-            w.mask[i] = finite_lower(lo) ? 1.0 : 0.0;
-            w.mask[nh + i] = finite_upper(up) ? 1.0 : 0.0;
+            w.mask_finite(i);
           }
         }
-        num_sides += static_cast<int>(w.mask.sum());
+        num_sides += w.count();
       },
       qp.stages, work);
   return feasible;
@@ -115,11 +115,10 @@ bool dropped_rows_feasible(const Problem& qp, const Work& work) noexcept {
     if constexpr (St::ng > 0 && St::nx == Problem::nx0) {
       const auto& st = qp.stages.template stage<0>();
       const auto& w = work.template stage<0>();
-      constexpr int nh = St::nbu + St::nbx + St::ng;
       for (int g = 0; g < St::ng; ++g) {
         const int i = St::nbu + St::nbx + g;
-        if (w.mask[i] != 0.0 || w.mask[nh + i] != 0.0) continue;
-        if (!fixed_value_admissible(fixed_row_value(qp, st, w, g, 0), st.lg[g], st.ug[g])) return false;
+        if (!w.row_unmasked(i)) continue;
+        if (!fixed_value_admissible(fixed_row_value(qp, st, w, g, 0), w.lo(i), w.up(i))) return false;
       }
     }
   }
