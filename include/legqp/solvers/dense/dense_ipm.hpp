@@ -40,13 +40,12 @@ template <class Qp>
 class DenseIpm : private detail::DenseIpmSystem<Qp> {
   // The system's state and steps this class's method uses.
   using System = detail::DenseIpmSystem<Qp>;
-  using System::analyse, System::certificate, System::compute_residuals, System::corr_, System::dlam_, System::dt_,
-      System::dx_, System::dy_, System::equil_, System::factorize, System::finish_invalid, System::init_slacks,
-      System::iterate_finite, System::kkt_ws_, System::lam_, System::largest_multiplier, System::load_warm,
-      System::mask_, System::neq_, System::nh_, System::nin_, System::nv_, System::psd_reg_, System::qp_,
-      System::reg_, System::res_, System::scaled_, System::schur_ok_, System::set_comp_rhs, System::set_point_zero,
-      System::settings_, System::solve_newton, System::ssol_, System::step_lengths, System::t_, System::trial_mu,
-      System::write_solution, System::x_, System::y_;
+  using System::analyse, System::certificate, System::compute_residuals, System::dx_, System::dy_, System::equil_,
+      System::factorize, System::finish_invalid, System::init_slacks, System::iterate_finite, System::kkt_ws_,
+      System::largest_multiplier, System::load_warm, System::neq_, System::nin_, System::nv_, System::psd_reg_,
+      System::qp_, System::reg_, System::res_, System::scaled_, System::schur_ok_, System::set_point_zero,
+      System::settings_, System::sides_, System::solve_newton, System::ssol_, System::step_lengths,
+      System::trial_mu, System::write_solution, System::x_, System::y_;
 
  public:
   using Problem = Qp;
@@ -146,20 +145,17 @@ class DenseIpm : private detail::DenseIpmSystem<Qp> {
   bool ipm_finite() const noexcept { return iterate_finite(); }
   bool ipm_factorize() noexcept { return factorize(*qp_, true) == detail::CholResult::kOk && schur_ok_; }
   void ipm_raise_reg() noexcept { reg_ = std::max(reg_ * 100.0, 1e-10); }
-  void ipm_comp_rhs(double target, bool second_order) noexcept { set_comp_rhs(target, second_order); }
+  void ipm_comp_rhs(double target, bool second_order) noexcept { sides_.comp_rhs(target, second_order); }
   void ipm_newton() noexcept { solve_newton(true); }
   void ipm_step_lengths(double& ap, double& ad) const noexcept { step_lengths(ap, ad); }
   double ipm_trial_mu(double ap, double ad) const noexcept { return trial_mu(ap, ad); }
-  void ipm_store_corr() noexcept { corr_ = dt_.cwiseProduct(dlam_); }
+  void ipm_store_corr() noexcept { sides_.store_corr(); }
   std::optional<Status> ipm_infeasibility() noexcept { return certificate(*qp_); }
   void ipm_update(double ap, double ad) noexcept {
     x_ += ap * dx_;
     y_ += ad * dy_;
-    for (int i = 0; i < 2 * nh_; ++i) {
-      if (mask_[i] == 0.0) continue;
-      t_[i] = std::max(t_[i] + ap * dt_[i], detail::kIpmFloor);
-      lam_[i] = std::max(lam_[i] + ad * dlam_[i], detail::kIpmFloor);
-    }
+    sides_.step_slacks(ap);
+    sides_.step_multipliers(ad);
   }
 };
 

@@ -35,7 +35,7 @@ class DenseIpmSystem {
 
   DenseIpmSystem(int nv, int neq, int nin, const IpmSettings& s)
       : settings_(s), nv_(size_or(NV, nv)), neq_(size_or(NEQ, neq)), nin_(size_or(NIN, nin)),
-        kkt_ws_(nv_, neq_, nin_), equil_(nv_, neq_, nin_), ssol_(nv_, neq_, nin_) {
+        kkt_ws_(nv_, neq_, nin_), equil_(nv_, neq_, nin_), ssol_(nv_, neq_, nin_), sides_(nv_, 0, nin_) {
     nh_ = nv_ + nin_;
     allocate(x_, nv_);
     allocate(dx_, nv_);
@@ -58,9 +58,6 @@ class DenseIpmSystem {
     allocate(v_, nh_);
     allocate(gam_h_, nh_);
     allocate(yh_, nh_);
-    allocate(lo_, nh_);
-    allocate(up_, nh_);
-    for (auto* p : {&t_, &lam_, &mask_, &rd_, &rm_, &dt_, &dlam_, &corr_}) allocate(*p, 2 * nh_);
   }
 
   // A size fixed at 0 makes A (0 x NV), Z_ (NV x 0) or C (0 x NV) zero-size fixed Eigen types, whose row(),
@@ -68,17 +65,7 @@ class DenseIpmSystem {
   // that takes rows or columns of them sits behind `if constexpr` on these (Dynamic sizes keep the runtime test).
   static constexpr bool kHasEq = NEQ != 0, kHasIneq = NIN != 0;
   static constexpr int NH = (NV == Dynamic || NIN == Dynamic) ? Dynamic : NV + NIN;
-  static constexpr int NC = NH == Dynamic ? Dynamic : 2 * NH;
-
-  void bounds_of(const Problem& qp, int i, double& lo, double& up) const noexcept {
-    if (i < nv_) {
-      lo = qp.lb[i];
-      up = qp.ub[i];
-    } else {
-      lo = qp.lg[i - nv_];
-      up = qp.ug[i - nv_];
-    }
-  }
+  using Sides = IpmSides<NV, 0, NIN>;  // rows [x (box rows); C x (general rows)]
 
   bool analyse(const Problem& qp) noexcept {
     bool feasible = true;
@@ -88,19 +75,18 @@ class DenseIpmSystem {
       fixed_[j] = fx ? 1.0 : 0.0;
       xfix_[j] = fx ? 0.5 * (l + u) : 0.0;
     }
-    num_sides_ = 0;
+    Sides& sd = sides_;
+    sd.stack(sd.d, qp.lb, qp.ub, qp.lg, qp.ug);
     for (int i = 0; i < nh_; ++i) {
-      double lo, up;
-      bounds_of(qp, i, lo, up);
-      lo_[i] = lo;
-      up_[i] = up;
+      const double lo = sd.lo(i), up = sd.up(i);
+      const SideRow row = sd.row(i);
       bool drop = false;
       double val = 0.0;
-      if (i < nv_) {
-        drop = fixed_[i] != 0.0;
-        val = xfix_[i];
+      if (row.kind == SideRowKind::kBox0) {
+        drop = fixed_[row.index] != 0.0;
+        val = xfix_[row.index];
       } else if constexpr (kHasIneq) {
-        const int r = i - nv_;
+        const int r = row.index;
         drop = true;
         for (int j = 0; j < nv_ && drop; ++j) drop = qp.C(r, j) == 0.0 || fixed_[j] != 0.0;
         if (drop) val = qp.C.row(r).dot(xfix_);
@@ -108,31 +94,26 @@ class DenseIpmSystem {
       if (drop) {
         const double tol = 1e-9 * (1.0 + std::abs(val));
         if ((finite_lower(lo) && val < lo - tol) || (finite_upper(up) && val > up + tol)) feasible = false;
-        mask_[i] = mask_[nh_ + i] = 0.0;
+        sd.unmask_row(i);
       } else {
-        mask_[i] = finite_lower(lo) ? 1.0 : 0.0;
-        mask_[nh_ + i] = finite_upper(up) ? 1.0 : 0.0;
+        sd.mask_finite(i);
       }
     }
-    for (int i = 0; i < 2 * nh_; ++i) num_sides_ += mask_[i] != 0.0 ? 1 : 0;
+    num_sides_ = sd.count();
     // Data scales for the certificate tolerances.
     scale_rows_ = 1.0;
     if (nv_ > 0 && neq_ > 0) scale_rows_ += qp.A.cwiseAbs().maxCoeff();
     if (nv_ > 0 && nin_ > 0) scale_rows_ += qp.C.cwiseAbs().maxCoeff();
     scale_rhs_ = 1.0;
     for (int e = 0; e < neq_; ++e) scale_rhs_ = std::max(scale_rhs_, std::abs(qp.b[e]));
-    for (int i = 0; i < 2 * nh_; ++i)
-      if (mask_[i] != 0.0) scale_rhs_ = std::max(scale_rhs_, std::abs(i < nh_ ? lo_[i] : up_[i - nh_]));
+    scale_rhs_ = std::max(scale_rhs_, sd.largest_bound());
     return feasible;
   }
 
   void set_point_zero() noexcept {
     x_ = xfix_;
     y_.setZero();
-    lam_.setZero();
-    t_.setOnes();
-    dt_.setZero();
-    dlam_.setZero();
+    sides_.reset();
   }
 
   void constraint_values(const Problem& qp, const BigVec<NV>& x) noexcept {
@@ -145,38 +126,23 @@ class DenseIpmSystem {
   // Boxes pushed inside by thr, slacks from the point, lam = mu0 / t (HPIPM's cold rule).
   void init_slacks(bool keep_dual, double tmin = 0.1) noexcept {
     const double thr = 0.1;
-    for (int j = 0; j < nv_; ++j) {
-      const bool hl = mask_[j] != 0.0, hu = mask_[nh_ + j] != 0.0;
-      if (hl && hu && up_[j] - lo_[j] < 2.0 * thr) {
-        x_[j] = 0.5 * (lo_[j] + up_[j]);
-      } else {
-        if (hl && x_[j] < lo_[j] + thr) x_[j] = lo_[j] + thr;
-        if (hu && x_[j] > up_[j] - thr) x_[j] = up_[j] - thr;
-      }
-    }
+    for (int j = 0; j < nv_; ++j) sides_.push_inside(j, x_[j], thr);  // box row j reads x_j
     constraint_values(*qp_, x_);
-    for (int i = 0; i < nh_; ++i) {
-      init_side(mask_[i], t_[i], lam_[i], v_[i] - lo_[i], tmin, settings_.mu0, keep_dual);
-      init_side(mask_[nh_ + i], t_[nh_ + i], lam_[nh_ + i], up_[i] - v_[i], tmin, settings_.mu0,
-                        keep_dual);
-    }
+    sides_.init(v_, tmin, settings_.mu0, keep_dual);
   }
 
   void load_warm(const Solution& sol, bool dual) noexcept {
     for (int j = 0; j < nv_; ++j) x_[j] = fixed_[j] != 0.0 ? xfix_[j] : sol.x[j];
     if (dual) {
       y_ = sol.y;
-      lam_.head(nv_) = sol.lam_lb;
-      lam_.segment(nv_, nin_) = sol.lam_lg;
-      lam_.segment(nh_, nv_) = sol.lam_ub;
-      lam_.tail(nin_) = sol.lam_ug;
+      sides_.stack(sides_.lam, sol.lam_lb, sol.lam_ub, sol.lam_lg, sol.lam_ug);
     } else {
       y_.setZero();
     }
-    if (!all_finite(x_) || !all_finite(y_) || !all_finite(lam_)) {
+    if (!all_finite(x_) || !all_finite(y_) || !all_finite(sides_.lam)) {
       x_ = xfix_;
       y_.setZero();
-      lam_.setZero();
+      sides_.lam.setZero();
       dual = false;
     }
     if (!dual) {
@@ -189,10 +155,7 @@ class DenseIpmSystem {
     // tolerance asks) keeps the step well defined and still starts next to the new solution.
     const double floor = std::max(settings_.warm_floor, std::sqrt(settings_.tol_comp));
     constraint_values(*qp_, x_);
-    for (int i = 0; i < nh_; ++i) {
-      init_side(mask_[i], t_[i], lam_[i], v_[i] - lo_[i], floor, 0.0, true);
-      init_side(mask_[nh_ + i], t_[nh_ + i], lam_[nh_ + i], up_[i] - v_[i], floor, 0.0, true);
-    }
+    sides_.init(v_, floor, 0.0, true);
   }
 
   double compute_residuals(const Problem& qp, bool with_ineq) noexcept {
@@ -207,21 +170,19 @@ class DenseIpmSystem {
     double ineq = 0.0, comp = 0.0, sum = 0.0;
     if (with_ineq) {
       constraint_values(qp, x_);
-      for (int i = 0; i < nh_; ++i) {
-        rd_[i] = mask_[i] != 0.0 ? v_[i] - lo_[i] - t_[i] : 0.0;
-        rd_[nh_ + i] = mask_[nh_ + i] != 0.0 ? up_[i] - v_[i] - t_[nh_ + i] : 0.0;
-        yh_[i] = lam_[nh_ + i] - lam_[i];
-      }
+      Sides& sd = sides_;
+      sd.residuals(v_);
+      for (int i = 0; i < nh_; ++i) yh_[i] = sd.lam[nh_ + i] - sd.lam[i];
       add_jt(qp, yh_, rg_);
       for (int i = 0; i < 2 * nh_; ++i) {
-        if (mask_[i] == 0.0) continue;
-        ineq = std::max(ineq, std::abs(rd_[i]) * side_unscale(i < nh_ ? i : i - nh_));
-        const double c = lam_[i] * t_[i];
+        if (sd.mask[i] == 0.0) continue;
+        ineq = std::max(ineq, std::abs(sd.rd[i]) * side_unscale(i < nh_ ? i : i - nh_));
+        const double c = sd.lam[i] * sd.t[i];
         comp = std::max(comp, c);
         sum += c;
       }
     } else {
-      rd_.setZero();
+      sides_.rd.setZero();
     }
     for (int j = 0; j < nv_; ++j)
       if (fixed_[j] != 0.0) rg_[j] = 0.0;
@@ -246,8 +207,9 @@ class DenseIpmSystem {
   // Factor from a side's scaled residual to the original's: a variable bound's is d_j (x = D x~), a row's 1 / e_r.
   double side_unscale(int i) const noexcept {
     if (!scaled_) return 1.0;
-    if (i < nv_) return equil_.d()[i];
-    if constexpr (kHasIneq) return 1.0 / equil_.ec()[i - nv_];
+    const SideRow row = sides_.row(i);
+    if (row.kind == SideRowKind::kBox0) return equil_.d()[row.index];
+    if constexpr (kHasIneq) return 1.0 / equil_.ec()[row.index];
     return 1.0;
   }
 
@@ -263,8 +225,9 @@ class DenseIpmSystem {
     M_ = qp.H;
     M_.diagonal().array() += reg_;
     if (barrier) {
+      const Sides& sd = sides_;
       for (int i = 0; i < nh_; ++i)
-        gam_h_[i] = mask_[i] * lam_[i] / t_[i] + mask_[nh_ + i] * lam_[nh_ + i] / t_[nh_ + i];
+        gam_h_[i] = sd.mask[i] * sd.lam[i] / sd.t[i] + sd.mask[nh_ + i] * sd.lam[nh_ + i] / sd.t[nh_ + i];
       for (int j = 0; j < nv_; ++j) M_(j, j) += gam_h_[j];
       // C' G C as rank-one terms on the lower triangle, skipping zero coefficients (condensed MPC rows are sparse).
       for (int r = 0; r < nin_; ++r) {
@@ -308,10 +271,6 @@ class DenseIpmSystem {
     return r;
   }
 
-  void set_comp_rhs(double target, bool second_order) noexcept {
-    for (int i = 0; i < 2 * nh_; ++i)
-      rm_[i] = mask_[i] != 0.0 ? lam_[i] * t_[i] - target + (second_order ? corr_[i] : 0.0) : 0.0;
-  }
 
   // [dx; dy] = -K^{-1} [gx; ge] with K = [M A'; A 0] from the factorisation (gx zero on fixed variables).
   template <class GX, class GE, class DX, class DY>
@@ -362,10 +321,12 @@ class DenseIpmSystem {
   // unregularised matrix, which removes the error of a regularised or ill-conditioned factorisation.
   void solve_newton(bool barrier) noexcept {
     gtil_ = rg_;
+    Sides& sd = sides_;
     if (barrier) {
       for (int i = 0; i < nh_; ++i) {
-        const double gl = mask_[i] != 0.0 ? (rm_[i] + lam_[i] * rd_[i]) / t_[i] : 0.0;
-        const double gu = mask_[nh_ + i] != 0.0 ? (rm_[nh_ + i] + lam_[nh_ + i] * rd_[nh_ + i]) / t_[nh_ + i] : 0.0;
+        const int j = nh_ + i;
+        const double gl = sd.mask[i] != 0.0 ? (sd.rm[i] + sd.lam[i] * sd.rd[i]) / sd.t[i] : 0.0;
+        const double gu = sd.mask[j] != 0.0 ? (sd.rm[j] + sd.lam[j] * sd.rd[j]) / sd.t[j] : 0.0;
         yh_[i] = gl - gu;
       }
       add_jt(*qp_, yh_, gtil_);
@@ -384,70 +345,69 @@ class DenseIpmSystem {
       if (neq_ > 0) dy_ += sy_;
     }
     if (!barrier) return;
+    // The sides' step (dlam divides by t here, where RiccatiIpm multiplies by its 1 / t).
     constraint_values(*qp_, dx_);
     for (int i = 0; i < nh_; ++i) {
-      if (mask_[i] != 0.0) {
-        dt_[i] = v_[i] + rd_[i];
-        dlam_[i] = -(rm_[i] + lam_[i] * dt_[i]) / t_[i];
+      if (sd.mask[i] != 0.0) {
+        sd.dt[i] = v_[i] + sd.rd[i];
+        sd.dlam[i] = -(sd.rm[i] + sd.lam[i] * sd.dt[i]) / sd.t[i];
       } else {
-        dt_[i] = dlam_[i] = 0.0;
+        sd.dt[i] = sd.dlam[i] = 0.0;
       }
       const int j = nh_ + i;
-      if (mask_[j] != 0.0) {
-        dt_[j] = rd_[j] - v_[i];
-        dlam_[j] = -(rm_[j] + lam_[j] * dt_[j]) / t_[j];
+      if (sd.mask[j] != 0.0) {
+        sd.dt[j] = sd.rd[j] - v_[i];
+        sd.dlam[j] = -(sd.rm[j] + sd.lam[j] * sd.dt[j]) / sd.t[j];
       } else {
-        dt_[j] = dlam_[j] = 0.0;
+        sd.dt[j] = sd.dlam[j] = 0.0;
       }
     }
   }
 
   void step_lengths(double& ap, double& ad) const noexcept {
-    ap = max_step(t_, dt_, mask_, 1.0);
-    ad = max_step(lam_, dlam_, mask_, 1.0);
+    ap = 1.0;
+    ad = 1.0;
+    sides_.step_lengths(ap, ad);
     if (!settings_.split_step) ap = ad = std::min(ap, ad);
   }
 
   double trial_mu(double ap, double ad) const noexcept {
     if (num_sides_ == 0) return 0.0;
-    return trial_comp_sum(lam_, dlam_, t_, dt_, mask_, ap, ad) / num_sides_;
+    return sides_.trial_comp(ap, ad) / num_sides_;
   }
 
   bool iterate_finite() const noexcept {
-    return all_finite(x_) && all_finite(y_) && all_finite(lam_) && all_finite(t_) && std::isfinite(mu_);
+    return all_finite(x_) && all_finite(y_) && sides_.finite() && std::isfinite(mu_);
   }
 
   // Infeasibility certificates read off a diverging iterate (tolerances relative to the size of the data, the
   // primal-infeasibility cut much tighter than its margin so that a feasible problem cannot pass it).
-  //  primal: w = A'y + J'(lam_u - lam_l) ~ 0 on the free variables and b'y + up'lam_u - lo'lam_l - xfix'w < 0
-  //          (for every feasible x the left side is >= x'w, so no feasible x exists);
+  //  primal: w = A'y + J'(lam_u - lam_l) ~ 0 on the free variables and cut = lo'lam_l - up'lam_u - b'y + xfix'w > 0
+  //          (for every feasible x, -cut >= x'w, so no feasible x exists);
   //  dual:   a direction d = x / |x| with H d ~ 0, A d ~ 0, J d inside the recession cone of the sides, g'd < 0.
   std::optional<Status> certificate(const Problem& qp) noexcept {
     const double sj = scale_rows_, sb = scale_rhs_;
     double nd = neq_ > 0 ? y_.template lpNorm<Eigen::Infinity>() : 0.0;
-    for (int i = 0; i < 2 * nh_; ++i) nd = std::max(nd, mask_[i] * lam_[i]);
+    nd = std::max(nd, sides_.largest_multiplier());
     if (nd > 1e6) {
-      for (int i = 0; i < nh_; ++i) yh_[i] = mask_[nh_ + i] * lam_[nh_ + i] - mask_[i] * lam_[i];
+      double cut = -(neq_ > 0 ? qp.b.dot(y_) : 0.0);
+      sides_.ray_multipliers(yh_, cut);
       tmp_.setZero();
       add_jt(qp, yh_, tmp_);
       if (neq_ > 0) tmp_.noalias() += qp.A.transpose() * y_;
-      double cut = neq_ > 0 ? qp.b.dot(y_) : 0.0, wfree = 0.0;
-      for (int i = 0; i < nh_; ++i) {
-        if (mask_[i] != 0.0) cut -= lo_[i] * lam_[i];
-        if (mask_[nh_ + i] != 0.0) cut += up_[i] * lam_[nh_ + i];
-      }
+      double wfree = 0.0;
       for (int j = 0; j < nv_; ++j) {
-        if (fixed_[j] != 0.0) cut -= xfix_[j] * tmp_[j];
+        if (fixed_[j] != 0.0) cut += xfix_[j] * tmp_[j];
         else wfree = std::max(wfree, std::abs(tmp_[j]));
       }
-      if (wfree <= 1e-9 * sj * nd && cut < -1e-6 * sb * nd) return Status::kPrimalInfeasible;
+      if (primal_ray(wfree, cut, nd, sj, sb)) return Status::kPrimalInfeasible;
     }
     double nx = 0.0;
     for (int j = 0; j < nv_; ++j)
       if (fixed_[j] == 0.0) nx = std::max(nx, std::abs(x_[j]));
     if (!(nx > 1e6 * sb)) return std::nullopt;
     for (int j = 0; j < nv_; ++j) tmp_[j] = fixed_[j] != 0.0 ? 0.0 : x_[j] / nx;
-    const double eps = 1e-6;
+    const double eps = kRayTol;
     if (!(qp.g.dot(tmp_) < -eps * (1.0 + qp.g.template lpNorm<Eigen::Infinity>()))) return std::nullopt;
     gt_.noalias() = qp.H * tmp_;
     if (gt_.template lpNorm<Eigen::Infinity>() > eps * (1.0 + qp.H.diagonal().cwiseAbs().maxCoeff())) return std::nullopt;
@@ -456,28 +416,19 @@ class DenseIpmSystem {
       if (etmp_.template lpNorm<Eigen::Infinity>() > eps * sj) return std::nullopt;
     }
     constraint_values(qp, tmp_);
-    for (int i = 0; i < nh_; ++i) {
-      if (mask_[i] != 0.0 && v_[i] < -eps * sj) return std::nullopt;
-      if (mask_[nh_ + i] != 0.0 && v_[i] > eps * sj) return std::nullopt;
-    }
+    if (!sides_.in_recession_cone(v_, eps * sj)) return std::nullopt;
     return Status::kDualInfeasible;
   }
 
   // The largest multiplier of a side that is a constraint (the divergence test's, diverging_multipliers).
-  double largest_multiplier() const noexcept {
-    double lam_max = 0.0;
-    for (int i = 0; i < 2 * nh_; ++i) lam_max = std::max(lam_max, mask_[i] * lam_[i]);
-    return lam_max;
-  }
+  double largest_multiplier() const noexcept { return sides_.largest_multiplier(); }
 
   void write_solution(const Problem& qp, Solution& sol) noexcept {
     sol.x = x_;
     sol.y = y_;
-    for (int i = 0; i < 2 * nh_; ++i) lam_[i] *= mask_[i];
-    sol.lam_lb = lam_.head(nv_);
-    sol.lam_lg = lam_.segment(nv_, nin_);
-    sol.lam_ub = lam_.segment(nh_, nv_);
-    sol.lam_ug = lam_.tail(nin_);
+    Sides& sd = sides_;
+    for (int i = 0; i < 2 * nh_; ++i) sd.lam[i] *= sd.mask[i];
+    sd.unstack(sd.lam, sol.lam_lb, sol.lam_ub, sol.lam_lg, sol.lam_ug);
     if (fixed_.sum() == 0.0) return;
     // Multipliers of the eliminated bounds: the stationarity residual of a fixed variable goes to its box.
     tmp_.noalias() = qp.H * sol.x;
@@ -523,13 +474,13 @@ class DenseIpmSystem {
   BigMat<NV, NV> M_;
   BigMat<NV, NEQ> Z_;
   BigMat<NEQ, NEQ> Sc_;
-  BigVec<NH> v_, gam_h_, yh_, lo_, up_;
-  BigVec<NC> t_, lam_, mask_, rd_, rm_, dt_, dlam_, corr_;
+  BigVec<NH> v_, gam_h_, yh_;
   int num_sides_ = 0;
   bool schur_ok_ = true;
   double reg_ = 0.0, psd_reg_ = 0.0, scale_rows_ = 1.0, scale_rhs_ = 1.0;
   double mu_ = 0.0;
   IpmResidualNorms res_;
+  Sides sides_;  // the sides' bounds, mask, slacks, multipliers, residuals and step
 };
 
 }  // namespace legqp::detail
