@@ -1,7 +1,9 @@
 #pragma once
 /// \file admm_common.hpp
-/// \brief Pieces both ADMM solvers share: row classification, rho rules, residual bookkeeping (the Ruiz clipping
-/// is equilibration.hpp's `ruiz_limit`, shared with the dense IPM).
+/// \brief Pieces both ADMM solvers share: row classification, rho rules, the row projection, residual bookkeeping
+/// and the exit test, certificate terms, the solver state and the solve sequence (Driver). The residual and
+/// certificate folds are in admm_termination.hpp (the Ruiz clipping is equilibration.hpp's `ruiz_limit`, shared
+/// with the dense IPM).
 
 #include <algorithm>
 #include <cmath>
@@ -44,11 +46,23 @@ inline double row_rho(RowKind k, double rho, const AdmmSettings& s) noexcept {
 inline double scaled_lower(double l, double e) noexcept { return finite_lower(l) ? e * l : -kInf; }
 inline double scaled_upper(double u, double e) noexcept { return finite_upper(u) ? e * u : kInf; }
 
+/// OSQP's projection and dual update of one row after the x-update: over-relaxed row value zr from the rows at
+/// the new x (gx) and the previous z, z the projection of zr + y / rho onto [lo, hi], y += dy = rho (zr - z); dy
+/// is kept for the primal certificate.
+inline void project_row(double alpha, double gx, double z_prev, double rho, double lo, double hi, double& z,
+                        double& y, double& dy) noexcept {
+  const double zr = alpha * gx + (1.0 - alpha) * z_prev;
+  const double zn = std::clamp(zr + y / rho, lo, hi);
+  dy = rho * (zr - zn);
+  y += dy;
+  z = zn;
+}
+
 /// Residuals of one ADMM iterate: unscaled (termination) and scaled (rho estimate), each with its normaliser.
 struct Residuals {
   double prim = 0, prim_norm = 0, dual = 0, dual_norm = 0;      // on the problem as given
   double sprim = 0, sprim_norm = 0, sdual = 0, sdual_norm = 0;  // on the scaled problem
-  double gap = 0, gap_norm = 0;  // |duality gap| and max(|w'Pw|, |q'w|, |SC(y)|), unscaled (0: not computed)
+  double gap = 0, gap_norm = 0;  // |duality gap| and max(|w'Pw|, |q'w|, |SC(y)|), unscaled (set_duality_gap)
   [[nodiscard]] bool finite() const noexcept {
     return std::isfinite(prim) && std::isfinite(dual) && std::isfinite(prim_norm) && std::isfinite(dual_norm) &&
            std::isfinite(gap) && std::isfinite(gap_norm);

@@ -16,6 +16,7 @@
 #include "legqp/qp/dense_qp.hpp"
 #include "legqp/solvers/dense/detail/dense_input.hpp"
 #include "legqp/solvers/admm/admm_common.hpp"
+#include "legqp/solvers/admm/admm_termination.hpp"
 #include "legqp/solvers/admm_settings.hpp"
 
 namespace legqp {
@@ -29,8 +30,9 @@ class DenseAdmm;
 /// Rows are [A (l = u = b); C (lg, ug); identity (lb, ub)]. The reduced KKT matrix is factorised once per rho and
 /// reused over iterations and over solves while H, A, C, the row classes and rho are unchanged
 /// (`SolveInfo::factorizations` counts refactorisations). Ruiz scaling, adaptive rho, termination every
-/// `check_termination` iterations, infeasibility certificates and the polish are OSQP's; the polish uses a second,
-/// preallocated factorisation so the cached one survives. Multipliers: y = A-row multipliers as they are,
+/// `check_termination` iterations, infeasibility certificates and the polish are OSQP's, the termination folds
+/// written once for both ADMM solvers (admm/admm_termination.hpp); the polish uses a second, preallocated
+/// factorisation so the cached one survives. Multipliers: y = A-row multipliers as they are,
 /// lam_u = max(y, 0), lam_l = max(-y, 0) for inequality rows and bounds.
 ///
 /// \par Allocation
@@ -253,85 +255,69 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
     }
   }
 
-  void admm_iteration() noexcept {
-    const double alpha = settings_.alpha, sigma = settings_.sigma;
+  // The iterate into the *_prev vectors (the over-relaxation, the dual certificate, the polish's rollback).
+  void keep_previous() noexcept {
     x_prev_ = x_;
     z_prev_ = z_;
     y_prev_ = y_;
+  }
+
+  void admm_iteration() noexcept {
+    const double alpha = settings_.alpha, sigma = settings_.sigma;
+    keep_previous();
     xt_ = sigma * x_prev_ - q_;
     tm_ = rho_v_.cwiseProduct(z_prev_) - y_;
     rows_apply_t(tm_, xt_);
     if (n_ > 0) llt_.solveInPlace(xt_);
     rows_apply(xt_, cx_);
     x_ = alpha * xt_ + (1.0 - alpha) * x_prev_;
-    for (int r = 0; r < m_; ++r) {
-      const double zr = alpha * cx_[r] + (1.0 - alpha) * z_prev_[r];
-      const double zn = std::clamp(zr + y_[r] / rho_v_[r], lo_[r], hi_[r]);
-      dy_[r] = rho_v_[r] * (zr - zn);
-      y_[r] += dy_[r];
-      z_[r] = zn;
-    }
+    for (int r = 0; r < m_; ++r)
+      detail::admm::project_row(alpha, cx_[r], z_prev_[r], rho_v_[r], lo_[r], hi_[r], z_[r], y_[r], dy_[r]);
   }
 
   // Residuals of (x, z, y); leaves the scaled stationarity vector in gx_.
   detail::admm::Residuals residuals() noexcept {
     detail::admm::Residuals r;
     rows_apply(x_, cx_);
-    for (int i = 0; i < m_; ++i) {
-      const double dd = std::abs(cx_[i] - z_[i]);
-      const double nn = std::max(std::abs(cx_[i]), std::abs(z_[i]));
-      r.sprim = std::max(r.sprim, dd);
-      r.prim = std::max(r.prim, dd / e_[i]);
-      r.sprim_norm = std::max(r.sprim_norm, nn);
-      r.prim_norm = std::max(r.prim_norm, nn / e_[i]);
-    }
+    for (int i = 0; i < m_; ++i) detail::admm::fold_primal_row(r, cx_[i], z_[i], e_[i]);
     if (n_ > 0) tn_.noalias() = P_ * x_;
     tn2_.setZero();
     rows_apply_t(y_, tn2_);
-    double px = 0, aty = 0, qn = 0;
+    detail::admm::DualNorms norms;
     for (int j = 0; j < n_; ++j) {
       const double s = 1.0 / (c_ * d_[j]);
       gx_[j] = tn_[j] + q_[j] + tn2_[j];
       r.sdual = std::max(r.sdual, std::abs(gx_[j]));
       r.dual = std::max(r.dual, std::abs(gx_[j]) * s);
-      r.sdual_norm = std::max({r.sdual_norm, std::abs(tn_[j]), std::abs(tn2_[j]), std::abs(q_[j])});
-      px = std::max(px, std::abs(tn_[j]) * s);
-      aty = std::max(aty, std::abs(tn2_[j]) * s);
-      qn = std::max(qn, std::abs(q_[j]) * s);
+      norms.fold(tn_[j], tn2_[j], q_[j], s);
     }
-    r.dual_norm = std::max({px, aty, qn});
+    norms.finish(r);
     return r;
   }
 
   bool primal_infeasible() noexcept {
-    double norm = 0.0, support = 0.0;
-    for (int r = 0; r < m_; ++r) {
-      tm_[r] = detail::admm::project_certificate(dy_[r], lo_[r], hi_[r]);
-      norm = std::max(norm, std::abs(tm_[r]) * e_[r]);
-      support += detail::admm::support_term(tm_[r], lo_[r], hi_[r]);
-    }
-    if (norm <= detail::admm::kDivTol) return false;
+    detail::admm::PrimalCertificate cert(settings_.eps_prim_inf);
+    for (int r = 0; r < m_; ++r) tm_[r] = cert.row(dy_[r], lo_[r], hi_[r], e_[r]);
+    if (cert.vanished()) return false;
     tn_.setZero();
     rows_apply_t(tm_, tn_);
     double res = 0.0;
     for (int j = 0; j < n_; ++j) res = std::max(res, std::abs(tn_[j]) / d_[j]);
-    const double eps = settings_.eps_prim_inf * norm;
-    return support < -eps && res < eps;
+    return cert.holds(res);
   }
 
   bool dual_infeasible() noexcept {
+    detail::admm::DualCertificate cert(settings_.eps_dual_inf);
     tn2_ = x_ - x_prev_;
-    double norm = 0.0;
-    for (int j = 0; j < n_; ++j) norm = std::max(norm, std::abs(tn2_[j]) * d_[j]);
-    if (norm <= detail::admm::kDivTol) return false;
-    const double eps = settings_.eps_dual_inf * norm;
-    if (!(q_.dot(tn2_) < -c_ * eps)) return false;
-    tn_.noalias() = P_ * tn2_;
-    for (int j = 0; j < n_; ++j)
-      if (!(std::abs(tn_[j]) / d_[j] < c_ * eps)) return false;
+    for (int j = 0; j < n_; ++j) cert.variable(tn2_[j], d_[j]);
+    if (cert.vanished()) return false;
+    if (n_ > 0) tn_.noalias() = P_ * tn2_;
+    double pdx = 0.0;
+    for (int j = 0; j < n_; ++j) pdx = std::max(pdx, std::abs(tn_[j]) / d_[j]);
+    if (!cert.cost_ok(q_.dot(tn2_), pdx, c_)) return false;
     rows_apply(tn2_, tm_);
     for (int r = 0; r < m_; ++r)
-      if (!detail::admm::in_recession_cone(tm_[r] / e_[r], lo_[r], hi_[r], eps)) return false;
+      if (!detail::admm::in_recession_cone(tm_[r] / e_[r], lo_[r], hi_[r], cert.tol())) return false;
     return true;
   }
 
@@ -344,9 +330,7 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
       target_[r] = act_[r] < 0 ? lo_[r] : (act_[r] > 0 ? hi_[r] : 0.0);
       rho_p_[r] = act_[r] != 0 ? 1.0 / delta : 0.0;
     }
-    x_prev_ = x_;
-    z_prev_ = z_;
-    y_prev_ = y_;
+    keep_previous();
     // Rows whose multiplier comes out with the wrong sign leave the active set and the polish is redone
     // (dependent active rows, such as a fixed input and a friction row through it, split y arbitrarily).
     for (int pass = 0; pass < kPolishPasses; ++pass) {

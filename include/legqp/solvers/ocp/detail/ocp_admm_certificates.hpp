@@ -13,25 +13,22 @@
 #include "legqp/kernels/gemm.hpp"
 #include "legqp/qp/ocp_qp.hpp"
 #include "legqp/solvers/admm/admm_common.hpp"
+#include "legqp/solvers/admm/admm_termination.hpp"
 #include "legqp/solvers/ocp/detail/ocp_admm_iterate.hpp"
 #include "legqp/solvers/ocp/detail/ocp_admm_stage.hpp"
 
 namespace legqp::detail::ocp_admm {
 
-/// OSQP's certificate from the last dual increment dy, extended by the dynamics multipliers that cancel the
-/// free states' rows: support(dy) - b'pi < -eps |dy| and |rows' dy + G' pi| < eps |dy| on the inputs, with
-/// eps = eps_prim_inf.
+/// OSQP's certificate (admm::PrimalCertificate) from the last dual increment dy, extended by the dynamics
+/// multipliers that cancel the free states' rows: support(dy) - b'pi < -eps |dy| and |rows' dy + G' pi| < eps |dy|
+/// on the inputs, with eps = eps_prim_inf.
 template <class Work>
 bool primal_infeasible(Work& work, double eps_prim_inf) noexcept {
-  double norm = 0.0, support = 0.0;
+  detail::admm::PrimalCertificate cert(eps_prim_inf);
   for_each_stage(
       [&](int k, auto& w) {
         using W = std::remove_cvref_t<decltype(w)>;
-        for (int i = 0; i < W::m; ++i) {
-          w.tmp[i] = detail::admm::project_certificate(w.dy[i], w.lo[i], w.hi[i]);
-          norm = std::max(norm, std::abs(w.tmp[i]) * w.e[i]);
-          support += detail::admm::support_term(w.tmp[i], w.lo[i], w.hi[i]);
-        }
+        for (int i = 0; i < W::m; ++i) w.tmp[i] = cert.row(w.dy[i], w.lo[i], w.hi[i], w.e[i]);
         w.gu.setZero();
         w.gx.setZero();
         rows_apply_t(w, w.tmp, 1.0, w.gu, w.gx);
@@ -39,45 +36,45 @@ bool primal_infeasible(Work& work, double eps_prim_inf) noexcept {
           if constexpr (W::ng > 0 && W::nx > 0) {
             Vec<W::ng> c0 = Vec<W::ng>::Zero();
             detail::gemm_add_blocked(c0, w.C, w.x);
-            support -= c0.dot(w.tmp.template tail<W::ng>());
+            cert.support -= c0.dot(w.tmp.template tail<W::ng>());
           }
         }
       },
       work);
-  if (norm <= detail::admm::kDivTol) return false;
+  if (cert.vanished()) return false;
   double sres = 0.0;
   const double res = dynamics_multipliers(work, sres);
   for_each_step(
       [&](int k, auto cur, auto) {
         auto& w = std::get<0>(cur);
-        support -= w.b.dot(w.pi);
+        cert.support -= w.b.dot(w.pi);
         if (k == 0) {
           using W = std::remove_cvref_t<decltype(w)>;
           if constexpr (W::nx > 0) {
             Vec<W::nx_next> a0 = Vec<W::nx_next>::Zero();
             detail::gemm_add_blocked(a0, w.A, w.x);
-            support -= a0.dot(w.pi);
+            cert.support -= a0.dot(w.pi);
           }
         }
       },
       work);
-  const double eps = eps_prim_inf * norm;
-  return support < -eps && res < eps;
+  return cert.holds(res);
 }
 
-/// OSQP's certificate from the last primal increment dx: q'dx < 0, P dx ~ 0, rows * dx in the recession cone,
-/// with eps = eps_dual_inf and the cost factor c.
+/// OSQP's certificate (admm::DualCertificate) from the last primal increment dx: q'dx < 0, P dx ~ 0, rows * dx
+/// in the recession cone, with eps = eps_dual_inf and the cost factor c.
 template <class Work>
 bool dual_infeasible(Work& work, double eps_dual_inf, double c) noexcept {
-  double norm = 0.0, qdx = 0.0, pdx = 0.0;
+  detail::admm::DualCertificate cert(eps_dual_inf);
+  double qdx = 0.0, pdx = 0.0;
   for_each_stage(
       [&](int k, auto& w) {
         using W = std::remove_cvref_t<decltype(w)>;
         const Vec<W::nu> du = w.u - w.u_prev;
         Vec<W::nx> dxk = w.x - w.x_prev;
         if (k == 0) dxk.setZero();
-        for (int i = 0; i < W::nu; ++i) norm = std::max(norm, std::abs(du[i]) * w.du[i]);
-        for (int i = 0; i < W::nx; ++i) norm = std::max(norm, std::abs(dxk[i]) * w.dx[i]);
+        for (int i = 0; i < W::nu; ++i) cert.variable(du[i], w.du[i]);
+        for (int i = 0; i < W::nx; ++i) cert.variable(dxk[i], w.dx[i]);
         qdx += w.r.dot(du) + w.q.dot(dxk);
         Vec<W::nu> pu = Vec<W::nu>::Zero();
         detail::gemm_add_blocked(pu, w.R, du);
@@ -91,9 +88,8 @@ bool dual_infeasible(Work& work, double eps_dual_inf, double c) noexcept {
         rows_apply(w, du, dxk, w.tmp);
       },
       work);
-  if (norm <= detail::admm::kDivTol) return false;
-  const double eps = eps_dual_inf * norm;
-  if (!(qdx < -c * eps) || !(pdx < c * eps)) return false;
+  if (cert.vanished() || !cert.cost_ok(qdx, pdx, c)) return false;
+  const double eps = cert.tol();
   bool cone = true;
   for_each_stage(
       [&](int, const auto& w) {

@@ -15,6 +15,7 @@
 #include "legqp/kernels/gemm.hpp"
 #include "legqp/qp/ocp_qp.hpp"
 #include "legqp/solvers/admm/admm_common.hpp"
+#include "legqp/solvers/admm/admm_termination.hpp"
 #include "legqp/solvers/ocp/detail/ocp_admm_riccati.hpp"
 #include "legqp/solvers/ocp/detail/ocp_admm_stage.hpp"
 
@@ -74,13 +75,8 @@ void admm_iteration(Work& work, Factors& F, const X0& x0, double sigma, double a
         rows_apply(w, w.ut, w.xt, w.cx);
         w.x = alpha * w.xt + (1.0 - alpha) * w.x_prev;
         w.u = alpha * w.ut + (1.0 - alpha) * w.u_prev;
-        for (int i = 0; i < w.z.size(); ++i) {
-          const double zr = alpha * w.cx[i] + (1.0 - alpha) * w.z_prev[i];
-          const double zn = std::clamp(zr + w.y[i] / w.rho[i], w.lo[i], w.hi[i]);
-          w.dy[i] = w.rho[i] * (zr - zn);
-          w.y[i] += w.dy[i];
-          w.z[i] = zn;
-        }
+        for (int i = 0; i < w.z.size(); ++i)
+          detail::admm::project_row(alpha, w.cx[i], w.z_prev[i], w.rho[i], w.lo[i], w.hi[i], w.z[i], w.y[i], w.dy[i]);
       },
       work);
 }
@@ -113,10 +109,9 @@ double dynamics_multipliers(Work& work, double& sres) noexcept {
   return res;
 }
 
-/// OSQP 1.x's duality gap w'Pw + q'w + SC(y) of the full problem (rows and dynamics), unscaled: every term is a
-/// primal-dual product, so it is the scaled one over c. Written as r'w + y'(z - G w) + y_dyn'(b - E w), which
-/// equals it for y in the normal cone at z (true after every projection) and keeps x_0's data terms out.
-/// Needs the gradient in (gu, gx) and pi from residuals().
+/// OSQP 1.x's duality gap w'Pw + q'w + SC(y) of the full problem (rows and dynamics), as admm::set_duality_gap
+/// defines it: the sums r'w + y'(z - G w) + y_dyn'(b - E w), w'Pw and q'w; the dynamics' term keeps x_0's data
+/// terms out. Needs the gradient in (gu, gx) and pi from residuals().
 template <class Work>
 void duality_gap(Work& work, double c, detail::admm::Residuals& r) noexcept {
   double gap = 0.0, wpw = 0.0, qw = 0.0;
@@ -153,29 +148,20 @@ void duality_gap(Work& work, double c, detail::admm::Residuals& r) noexcept {
         gap -= w.pi.dot(defect);
       },
       work);
-  r.gap = std::abs(gap) / c;
-  // max(|w'Pw|, |q'w|, |SC|) with SC = gap - w'Pw - q'w.
-  r.gap_norm = std::max({std::abs(wpw), std::abs(qw), std::abs(gap - wpw - qw)}) / c;
+  detail::admm::set_duality_gap(r, gap, wpw, qw, c);
 }
 
 /// Residuals of the current (u, x, z, y). Leaves the full gradient in (gu, gx) and the multipliers in pi.
 template <class Work>
 detail::admm::Residuals residuals(Work& work, double c) noexcept {
   detail::admm::Residuals r;
-  double px = 0, spx = 0, aty = 0, saty = 0, qn = 0, sqn = 0;
+  detail::admm::DualNorms norms;
   for_each_stage(
       [&](int k, auto& w) {
         using W = std::remove_cvref_t<decltype(w)>;
         constexpr int nu = W::nu, nx = W::nx;
         rows_apply(w, w.u, w.x, w.cx);
-        for (int i = 0; i < W::m; ++i) {
-          const double d = std::abs(w.cx[i] - w.z[i]);
-          r.sprim = std::max(r.sprim, d);
-          r.prim = std::max(r.prim, d / w.e[i]);
-          const double n = std::max(std::abs(w.cx[i]), std::abs(w.z[i]));
-          r.sprim_norm = std::max(r.sprim_norm, n);
-          r.prim_norm = std::max(r.prim_norm, n / w.e[i]);
-        }
+        for (int i = 0; i < W::m; ++i) detail::admm::fold_primal_row(r, w.cx[i], w.z[i], w.e[i]);
         Vec<nu> pu = Vec<nu>::Zero();
         detail::gemm_add_blocked(pu, w.R, w.u);
         detail::gemm_add_blocked(pu, w.S, w.x);
@@ -187,15 +173,7 @@ detail::admm::Residuals residuals(Work& work, double c) noexcept {
         rows_apply_t(w, w.y, 1.0, cu, cxk);
         // Unscaled norms divide by c .* d; the state of stage 0 is data and has no row.
         auto fold = [&](const auto& pv, const auto& cv, const auto& qv, const auto& dv) {
-          for (int i = 0; i < pv.size(); ++i) {
-            const double s = 1.0 / (c * dv[i]);
-            spx = std::max(spx, std::abs(pv[i]));
-            px = std::max(px, std::abs(pv[i]) * s);
-            saty = std::max(saty, std::abs(cv[i]));
-            aty = std::max(aty, std::abs(cv[i]) * s);
-            sqn = std::max(sqn, std::abs(qv[i]));
-            qn = std::max(qn, std::abs(qv[i]) * s);
-          }
+          for (int i = 0; i < pv.size(); ++i) norms.fold(pv[i], cv[i], qv[i], 1.0 / (c * dv[i]));
         };
         fold(pu, cu, w.r, w.du);
         if (k > 0) fold(pxk, cxk, w.q, w.dx);
@@ -206,8 +184,7 @@ detail::admm::Residuals residuals(Work& work, double c) noexcept {
   double sres = 0.0;
   r.dual = dynamics_multipliers(work, sres) / c;
   r.sdual = sres;
-  r.dual_norm = std::max(px, std::max(aty, qn));
-  r.sdual_norm = std::max(spx, std::max(saty, sqn));
+  norms.finish(r);
   duality_gap(work, c, r);
   return r;
 }
