@@ -1,6 +1,7 @@
 // DenseAdmm on the Maros-Meszaros files, the condensed MPC files, constructed infeasible problems, caching.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -72,6 +73,56 @@ TEST(DenseAdmmMpc, CondensedReferenceProblems) {
     EXPECT_NEAR(legqp::objective(f.qp, sol.x) + f.constant, c.obj, 1e-6 * std::abs(c.obj)) << c.file;
     EXPECT_LE(legqp::kkt_residual(f.qp, sol).max(), 1e-6) << c.file;
   }
+}
+
+// Unscaled duality gap |x'Hx + g'x + SC(y)| of a returned solution and its normaliser max(|x'Hx|, |g'x|, |SC(y)|),
+// from the problem as given (SC: the bounds' support function at the multipliers), independent of the solver's.
+struct Gap {
+  double gap, norm;
+};
+Gap duality_gap(const DynQp& qp, const DynSol& s) {
+  const double xhx = s.x.dot(qp.H * s.x), gx = qp.g.dot(s.x);
+  double sc = qp.b.dot(s.y);
+  auto side = [&](double lam_u, double u, double lam_l, double l) {
+    if (lam_u != 0.0) sc += lam_u * u;  // a multiplier on an absent side would make SC infinite
+    if (lam_l != 0.0) sc -= lam_l * l;
+  };
+  for (int i = 0; i < qp.nin(); ++i) side(s.lam_ug[i], qp.ug[i], s.lam_lg[i], qp.lg[i]);
+  for (int j = 0; j < qp.nv(); ++j) side(s.lam_ub[j], qp.ub[j], s.lam_lb[j], qp.lb[j]);
+  return {std::abs(xhx + gx + sc), std::max({std::abs(xhx), std::abs(gx), std::abs(sc)})};
+}
+
+// check_dualgap (on by default): a point that passes OSQP's residual tests but whose duality gap is above
+// eps_abs + eps_rel * norm is not solved. On this random problem at eps 1e-6 the residual tests alone stop at
+// iteration 50 with the gap 1.1 times its tolerance (asserted first, so that the test exercises the gap test).
+TEST(DenseAdmmTermination, DualityGapAboveToleranceIsNotSolved) {
+  std::mt19937 rng(1);
+  DynQp qp(20, 3, 10);
+  legqp::test::random_qp(qp, rng);
+  AdmmSettings s;
+  s.eps_abs = s.eps_rel = 1e-6;
+  auto tol = [&](const Gap& g) { return s.eps_abs + s.eps_rel * g.norm; };
+  auto sol = DynSol::for_problem(qp);
+
+  s.check_dualgap = false;
+  DenseAdmm<DynQp> residuals_only(qp.nv(), qp.neq(), qp.nin(), s);
+  const auto off = residuals_only.solve(qp, sol);
+  ASSERT_TRUE(off.usable()) << legqp::to_string(off.status);
+  const Gap g_off = duality_gap(qp, sol);
+  ASSERT_GT(g_off.gap, tol(g_off)) << "the residual tests no longer stop early here: pick another problem";
+
+  // The same iterate with the gap test: not solved at that iteration, solved later with the gap within tolerance.
+  s.check_dualgap = true;
+  s.max_iter = off.iterations;
+  DenseAdmm<DynQp> capped(qp.nv(), qp.neq(), qp.nin(), s);
+  EXPECT_EQ(capped.solve(qp, sol).status, Status::kMaxIterations);
+  s.max_iter = AdmmSettings{}.max_iter;
+  DenseAdmm<DynQp> with_gap(qp.nv(), qp.neq(), qp.nin(), s);
+  const auto on = with_gap.solve(qp, sol);
+  ASSERT_TRUE(on.usable()) << legqp::to_string(on.status);
+  EXPECT_GT(on.iterations, off.iterations);
+  const Gap g_on = duality_gap(qp, sol);
+  EXPECT_LE(g_on.gap, tol(g_on));
 }
 
 // The constructed infeasible and unbounded problems every dense solver's tests share, and two of this file.

@@ -18,7 +18,7 @@ struct AdmmSettings {
   int max_iter = 4000;                 ///< iteration limit (OSQP 4000)
   int check_termination = 25;          ///< residuals and certificates are evaluated every this many iterations (OSQP 25)
   bool check_dualgap = true;           ///< solved also needs |x'Px + q'x + SC(y)| <= eps_abs + eps_rel max(|x'Px|,
-                                       ///< |q'x|, |SC(y)|) (OSQP 1.x on, solver-notes.md §1.2); OcpAdmm only so far
+                                       ///< |q'x|, |SC(y)|) (OSQP 1.x on, solver-notes.md §1.2); both ADMMs
   bool adaptive_rho = true;            ///< rescale rho from the residual ratio (OSQP on)
   int adaptive_rho_interval = 50;      ///< iterations between rho updates (OSQP v1.x fixed-interval mode: 50)
   double adaptive_rho_tolerance = 5.0; ///< a new rho is taken only if it differs by this factor (OSQP 5)

@@ -30,10 +30,11 @@ class DenseAdmm;
 /// Rows are [A (l = u = b); C (lg, ug); identity (lb, ub)]. The reduced KKT matrix is factorised once per rho and
 /// reused over iterations and over solves while H, A, C, the row classes and rho are unchanged
 /// (`SolveInfo::factorizations` counts refactorisations). Ruiz scaling, adaptive rho, termination every
-/// `check_termination` iterations, infeasibility certificates and the polish are OSQP's, the termination folds
-/// written once for both ADMM solvers (admm/admm_termination.hpp); the polish uses a second, preallocated
-/// factorisation so the cached one survives. Multipliers: y = A-row multipliers as they are,
-/// lam_u = max(y, 0), lam_l = max(-y, 0) for inequality rows and bounds.
+/// `check_termination` iterations (with OSQP 1.x's duality-gap test, `check_dualgap`), infeasibility certificates
+/// and the polish are OSQP's, the termination folds written once for both ADMM solvers
+/// (admm/admm_termination.hpp); the polish uses a second, preallocated factorisation so the cached one survives.
+/// Multipliers: y = A-row multipliers as they are, lam_u = max(y, 0), lam_l = max(-y, 0) for inequality rows and
+/// bounds.
 ///
 /// \par Allocation
 /// in the constructor only.
@@ -275,7 +276,7 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
       detail::admm::project_row(alpha, cx_[r], z_prev_[r], rho_v_[r], lo_[r], hi_[r], z_[r], y_[r], dy_[r]);
   }
 
-  // Residuals of (x, z, y); leaves the scaled stationarity vector in gx_.
+  // Residuals of (x, z, y) with the duality gap; leaves the scaled stationarity vector in gx_.
   detail::admm::Residuals residuals() noexcept {
     detail::admm::Residuals r;
     rows_apply(x_, cx_);
@@ -284,14 +285,20 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
     tn2_.setZero();
     rows_apply_t(y_, tn2_);
     detail::admm::DualNorms norms;
+    double gap = 0.0, wpw = 0.0, qw = 0.0;
     for (int j = 0; j < n_; ++j) {
       const double s = 1.0 / (c_ * d_[j]);
       gx_[j] = tn_[j] + q_[j] + tn2_[j];
       r.sdual = std::max(r.sdual, std::abs(gx_[j]));
       r.dual = std::max(r.dual, std::abs(gx_[j]) * s);
       norms.fold(tn_[j], tn2_[j], q_[j], s);
+      gap += gx_[j] * x_[j];
+      wpw += tn_[j] * x_[j];
+      qw += q_[j] * x_[j];
     }
     norms.finish(r);
+    for (int i = 0; i < m_; ++i) gap += y_[i] * (z_[i] - cx_[i]);  // gap = r'x + y'(z - G x)
+    detail::admm::set_duality_gap(r, gap, wpw, qw, c_);
     return r;
   }
 
