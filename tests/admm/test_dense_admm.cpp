@@ -75,6 +75,23 @@ TEST(DenseAdmmMpc, CondensedReferenceProblems) {
   }
 }
 
+// The polish is OcpAdmm's (admm/admm_polish.hpp). At OSQP's tolerances the condensed N = 20 point leaves a row
+// slack that is active at the optimum: DenseAdmm's former polish (three passes that only dropped rows, three
+// refinement steps) came out with a KKT residual of 2.5e-4 and was rejected (kSolvedInaccurate); the passes that
+// add the rows the polished point breaks make it take.
+TEST(DenseAdmmPolish, CondensedMpcPolishedAtOsqpTolerances) {
+  const auto f = read("data/dense/QUADMPC_N20.txt");
+  AdmmSettings s;
+  s.polish = true;
+  DenseAdmm<DynQp> solver(f.qp.nv(), f.qp.neq(), f.qp.nin(), s);
+  auto sol = DynSol::for_problem(f.qp);
+  const auto info = solver.solve(f.qp, sol);
+  EXPECT_TRUE(solver.polished());
+  EXPECT_EQ(info.status, Status::kSolved) << legqp::to_string(info.status);
+  EXPECT_LE(legqp::kkt_residual(f.qp, sol).max(), 1e-6);
+  EXPECT_NEAR(legqp::objective(f.qp, sol.x) + f.constant, -50.439079575236, 1e-6 * 50.439079575236);
+}
+
 // Unscaled duality gap |x'Hx + g'x + SC(y)| of a returned solution and its normaliser max(|x'Hx|, |g'x|, |SC(y)|),
 // from the problem as given (SC: the bounds' support function at the multipliers), independent of the solver's.
 struct Gap {

@@ -29,7 +29,7 @@ struct AdmmSettings {
   bool polish = false;                 ///< solve the equality QP of the guessed active set after convergence (OSQP off;
                                        ///< acados' OSQP interface turns it on). legqp's polish allocates nothing.
   int polish_refine_iter = 3;          ///< iterative-refinement steps of the polish against the unregularised KKT (OSQP 3);
-                                       ///< OcpAdmm goes on (up to 10x as many) while the residual still falls
+                                       ///< the polish goes on (up to 10x as many) while the residual still falls
   double delta = 1e-6;                 ///< regularisation of the polish KKT system (OSQP 1e-6)
   double time_budget_s = 0.0;          ///< wall-time budget of one solve, 0 = none (OSQP: time_limit disabled)
   /// legqp's status contract, not OSQP's: kSolved only when all four KKT residuals of the problem are within

@@ -2,8 +2,8 @@
 /// \file admm_common.hpp
 /// \brief Pieces both ADMM solvers share: row classification, rho rules, the row projection, residual bookkeeping
 /// and the exit test, certificate terms, the solver state and the solve sequence (Driver). The residual and
-/// certificate folds are in admm_termination.hpp (the Ruiz clipping is equilibration.hpp's `ruiz_limit`, shared
-/// with the dense IPM).
+/// certificate folds are in admm_termination.hpp, the polish in admm_polish.hpp (the Ruiz clipping is
+/// equilibration.hpp's `ruiz_limit`, shared with the dense IPM).
 
 #include <algorithm>
 #include <cmath>

@@ -16,6 +16,7 @@
 #include "legqp/qp/dense_qp.hpp"
 #include "legqp/solvers/dense/detail/dense_input.hpp"
 #include "legqp/solvers/admm/admm_common.hpp"
+#include "legqp/solvers/admm/admm_polish.hpp"
 #include "legqp/solvers/admm/admm_termination.hpp"
 #include "legqp/solvers/admm_settings.hpp"
 
@@ -31,10 +32,10 @@ class DenseAdmm;
 /// reused over iterations and over solves while H, A, C, the row classes and rho are unchanged
 /// (`SolveInfo::factorizations` counts refactorisations). Ruiz scaling, adaptive rho, termination every
 /// `check_termination` iterations (with OSQP 1.x's duality-gap test, `check_dualgap`), infeasibility certificates
-/// and the polish are OSQP's, the termination folds written once for both ADMM solvers
-/// (admm/admm_termination.hpp); the polish uses a second, preallocated factorisation so the cached one survives.
-/// Multipliers: y = A-row multipliers as they are, lam_u = max(y, 0), lam_l = max(-y, 0) for inequality rows and
-/// bounds.
+/// and the polish are OSQP's, the termination folds and the polish written once for both ADMM solvers
+/// (admm/admm_termination.hpp, admm/admm_polish.hpp); the polish uses a second, preallocated factorisation so the
+/// cached one survives. Multipliers: y = A-row multipliers as they are, lam_u = max(y, 0), lam_l = max(-y, 0) for
+/// inequality rows and bounds.
 ///
 /// \par Allocation
 /// in the constructor only.
@@ -49,7 +50,6 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
   static constexpr int NG = (NEQ == Dynamic || NIN == Dynamic) ? Dynamic : NEQ + NIN;  // general rows
   static constexpr int NM = (NG == Dynamic || NV == Dynamic) ? Dynamic : NG + NV;      // all rows
   static constexpr bool kHasRows = NG != 0;
-  static constexpr int kPolishPasses = 3;  // active-set corrections of the polish
 
  public:
   explicit DenseAdmm(int nv = (NV == Dynamic ? 0 : NV), int neq = (NEQ == Dynamic ? 0 : NEQ),
@@ -89,6 +89,7 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
 
  private:
   friend struct detail::admm::Driver;
+  friend struct detail::admm::Polish;
 
   // ---- setup ----------------------------------------------------------------------------------------------
 
@@ -328,77 +329,63 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
     return true;
   }
 
-  // ---- polish ---------------------------------------------------------------------------------------------
+  // ---- polish: the shared admm::Polish with the dense Cholesky ------------------------------------------------
 
   void polish(SolveInfo& info, detail::admm::Residuals& res) noexcept {
-    const double delta = settings_.delta;
-    for (int r = 0; r < m_; ++r) {
-      act_[r] = detail::admm::guess_active(kind(r), z_[r], y_[r], lo_[r], hi_[r]);
-      target_[r] = act_[r] < 0 ? lo_[r] : (act_[r] > 0 ? hi_[r] : 0.0);
-      rho_p_[r] = act_[r] != 0 ? 1.0 / delta : 0.0;
-    }
-    keep_previous();
-    // Rows whose multiplier comes out with the wrong sign leave the active set and the polish is redone
-    // (dependent active rows, such as a fixed input and a friction row through it, split y arbitrarily).
-    for (int pass = 0; pass < kPolishPasses; ++pass) {
-      ++info.factorizations;
-      if (!factorize(llt_pol_, rho_p_, delta)) return restore_admm_point();
-      // (P + delta I + A_a' A_a / delta) x = -q + delta x_admm + A_a' target / delta: the proximal term is centred
-      // at the ADMM point, not at 0, so directions that neither P nor the active rows fix (degenerate LPs such as
-      // QAFIRO) stay where ADMM put them instead of being pulled to 0 across inactive rows.
-      tm_ = rho_p_.cwiseProduct(target_);
-      x_ = delta * x_prev_ - q_;
-      rows_apply_t(tm_, x_);
-      if (n_ > 0) llt_pol_.solveInPlace(x_);
-      rows_apply(x_, cx_);
-      y_ = rho_p_.cwiseProduct(cx_ - target_);
-      for (int j = 0; j < settings_.polish_refine_iter; ++j) {
-        // r1 = -(P x + q + A_a' y), r2 = target - A_a x; solve for the correction with the regularised matrix.
-        if (n_ > 0) tn_.noalias() = P_ * x_;
-        tn_ += q_;
-        rows_apply_t(y_, tn_);
-        rows_apply(x_, cx_);
-        tm_ = target_ - cx_;
-        z_ = rho_p_.cwiseProduct(tm_);  // z_ as scratch: rho_p .* r2
-        xt_ = -tn_;
-        rows_apply_t(z_, xt_);
-        if (n_ > 0) llt_pol_.solveInPlace(xt_);
-        x_ += xt_;
-        rows_apply(xt_, cx_);
-        y_ += rho_p_.cwiseProduct(cx_ - tm_);
-      }
-      bool dropped = false;
-      for (int r = 0; r < m_; ++r)
-        if (kind(r) != detail::admm::RowKind::kEq && act_[r] * y_[r] < 0.0) {
-          act_[r] = 0;
-          rho_p_[r] = target_[r] = 0.0;
-          dropped = true;
-        }
-      if (!dropped) break;
-    }
-    rows_apply(x_, cx_);
-    for (int r = 0; r < m_; ++r) {
-      z_[r] = std::clamp(cx_[r], lo_[r], hi_[r]);
-      if (act_[r] == 0)
-        y_[r] = 0.0;
-      else if (kind(r) != detail::admm::RowKind::kEq)
-        y_[r] = act_[r] < 0 ? std::min(y_[r], 0.0) : std::max(y_[r], 0.0);
-    }
-    const bool finite = legqp::all_finite(x_) && legqp::all_finite(y_);
-    const detail::admm::Residuals pr = residuals();
-    if (finite && detail::admm::polish_better(pr, res)) {
-      res = pr;
-      polished_ = true;
-    } else {
-      restore_admm_point();
-    }
+    if (detail::admm::Polish::run(*this, settings_, info, res)) polished_ = true;
   }
 
-  void restore_admm_point() noexcept {
+  template <class F>
+  void polish_rows(F&& f) noexcept {
+    for (int r = 0; r < m_; ++r)
+      f(detail::admm::PolishRow{kind(r), lo_[r], hi_[r], cx_[r], z_[r], y_[r], act_[r], target_[r], rho_p_[r]});
+  }
+  void polish_rows_at_point() noexcept { rows_apply(x_, cx_); }
+  void polish_keep() noexcept { keep_previous(); }
+  bool polish_factorize() noexcept { return factorize(llt_pol_, rho_p_, settings_.delta); }
+
+  // (P + delta I + A_a' A_a / delta) x = -q + delta x_admm + A_a' target / delta: the proximal term is centred at
+  // the ADMM point, not at 0, so directions that neither P nor the active rows fix (degenerate LPs such as
+  // QAFIRO) stay where ADMM put them instead of being pulled to 0 across inactive rows.
+  void polish_solve() noexcept {
+    tm_ = rho_p_.cwiseProduct(target_);
+    x_ = settings_.delta * x_prev_ - q_;
+    rows_apply_t(tm_, x_);
+    if (n_ > 0) llt_pol_.solveInPlace(x_);
+    rows_apply(x_, cx_);
+    y_ = rho_p_.cwiseProduct(cx_ - target_);
+  }
+
+  // The exact residual's inf-norm: -r1 = P x + q + A' y in tn_, r2 = target - A x (active rows) in tm_; leaves
+  // the correction's right-hand side r1 + A_a' r2 / delta in xt_.
+  double polish_residual() noexcept {
+    if (n_ > 0) tn_.noalias() = P_ * x_;
+    tn_ += q_;
+    rows_apply_t(y_, tn_);
+    rows_apply(x_, cx_);
+    tm_ = target_ - cx_;
+    double r = 0.0;
+    for (int j = 0; j < n_; ++j) r = std::max(r, std::abs(tn_[j]));
+    for (int i = 0; i < m_; ++i)
+      if (act_[i] != 0) r = std::max(r, std::abs(tm_[i]));
+    z_ = rho_p_.cwiseProduct(tm_);  // z_ as scratch (the candidate sets it, a rollback restores it)
+    xt_ = -tn_;
+    rows_apply_t(z_, xt_);
+    return r;
+  }
+  void polish_refine() noexcept {
+    if (n_ > 0) llt_pol_.solveInPlace(xt_);
+    x_ += xt_;
+    rows_apply(xt_, cx_);
+    y_ += rho_p_.cwiseProduct(cx_ - tm_);
+  }
+  void polish_finish() noexcept {}  // the dense solves change nothing that needs resetting
+  void polish_restore() noexcept {
     x_ = x_prev_;
     z_ = z_prev_;
     y_ = y_prev_;
   }
+  bool polish_finite() const noexcept { return legqp::all_finite(x_) && legqp::all_finite(y_); }
 
   void write_solution(Solution& sol) const noexcept {
     for (int j = 0; j < n_; ++j) sol.x[j] = d_[j] * x_[j];

@@ -1,8 +1,8 @@
 #pragma once
 /// \file ocp_admm_polish.hpp
-/// \brief OcpAdmm's polish (OSQP's, allocation-free): the equality QP on the guessed active set, regularised by
-/// delta and solved by the Riccati recursion with the active rows' weights, its iterative refinement against the
-/// exact system, the active-set corrections, and the acceptance test against the ADMM point.
+/// \brief OcpAdmm's side of the shared polish (admm/admm_polish.hpp, allocation-free): its rows stage by stage, the
+/// equality QP on the guessed active set regularised by delta and solved by the Riccati recursion with the active
+/// rows' weights, and the refinement's residual and correction against the exact system with the dynamics.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -15,17 +15,13 @@
 #include "legqp/kernels/gemm.hpp"
 #include "legqp/qp/ocp_qp.hpp"
 #include "legqp/solvers/admm/admm_common.hpp"
+#include "legqp/solvers/admm/admm_polish.hpp"
 #include "legqp/solvers/admm_settings.hpp"
 #include "legqp/solvers/ocp/detail/ocp_admm_iterate.hpp"
 #include "legqp/solvers/ocp/detail/ocp_admm_riccati.hpp"
 #include "legqp/solvers/ocp/detail/ocp_admm_stage.hpp"
 
 namespace legqp::detail::ocp_admm {
-
-inline constexpr int kPolishPasses = 6;       // active-set corrections of the polish
-inline constexpr int kRefineGrowth = 10;      // polish refinement: at most this many times polish_refine_iter steps
-inline constexpr double kRefineTol = 1e-10;   // scaled KKT residual at which refinement stops early
-inline constexpr double kRefineStall = 0.95;  // and the per-step decrease below which it stops paying
 
 /// Stationarity residual of (u, x, y, pip) into (gu, gx), including the dynamics term G' pip.
 template <class Work>
@@ -52,47 +48,53 @@ void polish_stationarity(Work& work) noexcept {
       work);
 }
 
+/// Puts back the dynamics offsets bt that the refinement's solves change.
+template <class Work>
+void reset_dynamics_offsets(Work& work) noexcept {
+  for_each_step([&](int, auto cur, auto) { std::get<0>(cur).bt = std::get<0>(cur).b; }, work);
+}
+
 /// Puts back the ADMM point the polish started from (kept in the *_prev vectors) and the dynamics offsets.
 template <class Work>
 void restore_admm_point(Work& work) noexcept {
   for_each_stage([](int, auto& w) { w.restore_previous(); }, work);
-  for_each_step([&](int, auto cur, auto) { std::get<0>(cur).bt = std::get<0>(cur).b; }, work);
+  reset_dynamics_offsets(work);
 }
 
-/// OSQP's polish: equality QP on the guessed active set, regularised by delta, then refined against the exact
-/// system. Works on the iterate in place, factorising into fac_pol (counted in info); restores the ADMM point
-/// unless the worse of its residuals improves. True when the polished point is kept (res is then its residuals).
+/// The shared polish's operations (admm::Polish) on OcpAdmm's stages, factorising into fac_pol.
 template <class Work, class Factors, class X0>
-bool polish(Work& work, Factors& fac_pol, const X0& x0, double c, const AdmmSettings& s, SolveInfo& info,
-            detail::admm::Residuals& res) noexcept {
-  constexpr int nx0 = X0::RowsAtCompileTime;
-  const double delta = s.delta;
-  for_each_stage(
-      [&](int, auto& w) {
-        for (int i = 0; i < w.z.size(); ++i) {
-          w.act[i] = detail::admm::guess_active(w.kind[i], w.z[i], w.y[i], w.lo[i], w.hi[i]);
-          w.target[i] = w.act[i] < 0 ? w.lo[i] : (w.act[i] > 0 ? w.hi[i] : 0.0);
-          w.rho_p[i] = w.act[i] != 0 ? 1.0 / delta : 0.0;
-        }
-        w.keep_previous();  // the ADMM point, for a possible rollback
-      },
-      work);
-  // Active-set corrections, redone until the set settles (at most kPolishPasses solves): rows whose multiplier
-  // comes out with the wrong sign leave the set (dependent active rows, such as a fixed input and a friction row
-  // through it, split y arbitrarily), and rows the polished point breaks join it. The latter are rows active at
-  // the optimum with a tiny multiplier that the ADMM point still leaves slack: along nearly flat cost directions
-  // (force distributions weighted 1e-5 in the MPC) ADMM reaches the objective long before the point, and the
-  // equality QP without such a row slides past its bound (N = 20, Np = 7: one friction row, by 3e-2).
-  for (int pass = 0; pass < kPolishPasses; ++pass) {
-    for_each_step([&](int, auto cur, auto) { std::get<0>(cur).bt = std::get<0>(cur).b; }, work);
-    ++info.factorizations;
-    if (!factorize(work, fac_pol, delta, true)) {
-      restore_admm_point(work);
-      return false;
-    }
-    // Regularised solve: (P + delta I + rows_a' rows_a / delta) x = -q + delta x_admm + rows_a' target / delta.
-    // The proximal term is centred on the ADMM point: centred on 0 it pulls x toward the origin and the
-    // polished point breaks rows that were guessed inactive.
+struct PolishOps {
+  static constexpr int nx0 = X0::RowsAtCompileTime;
+  Work& work;
+  Factors& fac_pol;
+  const X0& x0;
+  double c, delta;
+
+  template <class F>
+  void polish_rows(F&& f) noexcept {
+    for_each_stage(
+        [&](int, auto& w) {
+          for (int i = 0; i < w.z.size(); ++i)
+            f(detail::admm::PolishRow{w.kind[i], w.lo[i], w.hi[i], w.cx[i], w.z[i], w.y[i], w.act[i], w.target[i],
+                                      w.rho_p[i]});
+        },
+        work);
+  }
+  void polish_rows_at_point() noexcept {
+    for_each_stage([](int, auto& w) { rows_apply(w, w.u, w.x, w.cx); }, work);
+  }
+  void polish_keep() noexcept {
+    for_each_stage([](int, auto& w) { w.keep_previous(); }, work);  // the ADMM point, for a possible rollback
+  }
+  void polish_restore() noexcept { restore_admm_point(work); }
+  bool polish_factorize() noexcept {
+    reset_dynamics_offsets(work);
+    return factorize(work, fac_pol, delta, true);
+  }
+  // Regularised solve: (P + delta I + rows_a' rows_a / delta) x = -q + delta x_admm + rows_a' target / delta.
+  // The proximal term is centred on the ADMM point: centred on 0 it pulls x toward the origin and the polished
+  // point breaks rows that were guessed inactive.
+  void polish_solve() noexcept {
     for_each_stage(
         [&](int, auto& w) {
           w.gu = w.r - delta * w.u_prev;
@@ -111,95 +113,69 @@ bool polish(Work& work, Factors& fac_pol, const X0& x0, double c, const AdmmSett
           w.y = w.rho_p.cwiseProduct(w.cx - w.target);
         },
         work);
-    // Refinement: OSQP's polish_refine_iter steps, then more (up to kRefineGrowth times as many) while the exact
-    // residual is above kRefineTol and still falling. Each step removes only delta / (lambda + delta) of the
-    // regularisation's error along a direction of curvature lambda; nearly flat directions (the MPC's force
-    // distributions, weighted 1e-5) need more than three steps.
-    const int min_steps = s.polish_refine_iter;
-    const int max_steps = kRefineGrowth * min_steps;
-    double r_prev = kInf;
-    for (int j = 0; j < max_steps; ++j) {
-      polish_stationarity(work);  // (gu, gx) = current stationarity residual = -r1
-      double r = 0.0;
-      for_each_stage(
-          [&](int k, auto& w) {
-            rows_apply(w, w.u, w.x, w.cx);
-            w.tmp = w.target - w.cx;  // r2 on active rows (rho_p = 0 elsewhere)
-            r = std::max(r, inf_norm(w.gu));
-            if (k > 0) r = std::max(r, inf_norm(w.gx));
-            for (int i = 0; i < w.tmp.size(); ++i)
-              if (w.act[i] != 0) r = std::max(r, std::abs(w.tmp[i]));
-            w.cx = w.rho_p.cwiseProduct(w.tmp);
-            rows_apply_t(w, w.cx, -1.0, w.gu, w.gx);
-          },
-          work);
-      if (j >= min_steps && (r <= kRefineTol || r > kRefineStall * r_prev)) break;
-      r_prev = r;
-      for_each_step(
-          [&](int, auto cur, auto nxt) {
-            auto& w = std::get<0>(cur);
-            const auto& wn = std::get<0>(nxt);
-            w.bt = w.b - wn.x;
-            detail::gemm_add_blocked(w.bt, w.A, w.x);
-            detail::gemm_add_blocked(w.bt, w.B, w.u);
-          },
-          work);
-      riccati_solve<true>(work, fac_pol, Vec<nx0>::Zero().eval());
-      for_each_stage(
-          [&](int k, auto& w) {
-            if (k > 0) w.x += w.xt;
-            w.u += w.ut;
-            w.pip += w.pi;
-            rows_apply(w, w.ut, w.xt, w.cx);
-            w.y += w.rho_p.cwiseProduct(w.cx - w.tmp);
-          },
-          work);
-    }
-    bool changed = false;
+  }
+  // The exact residual: stationarity -r1 in (gu, gx), r2 = target - rows x on the active rows in tmp; leaves
+  // (gu, gx) = -r1 - rows_a' r2 / delta, the correction's gradient.
+  double polish_residual() noexcept {
+    polish_stationarity(work);
+    double r = 0.0;
     for_each_stage(
-        [&](int, auto& w) {
+        [&](int k, auto& w) {
           rows_apply(w, w.u, w.x, w.cx);
-          for (int i = 0; i < w.y.size(); ++i) {
-            if (w.kind[i] != detail::admm::RowKind::kEq && w.act[i] * w.y[i] < 0.0) {
-              w.act[i] = 0;
-              w.rho_p[i] = w.target[i] = 0.0;
-              changed = true;
-            } else if (w.act[i] == 0 && w.kind[i] != detail::admm::RowKind::kLoose) {
-              const int side = detail::admm::violated_side(w.cx[i], w.lo[i], w.hi[i]);
-              if (side != 0) {
-                w.act[i] = side;
-                w.target[i] = side < 0 ? w.lo[i] : w.hi[i];
-                w.rho_p[i] = 1.0 / delta;
-                changed = true;
-              }
-            }
-          }
+          w.tmp = w.target - w.cx;  // r2 on active rows (rho_p = 0 elsewhere)
+          r = std::max(r, inf_norm(w.gu));
+          if (k > 0) r = std::max(r, inf_norm(w.gx));
+          for (int i = 0; i < w.tmp.size(); ++i)
+            if (w.act[i] != 0) r = std::max(r, std::abs(w.tmp[i]));
+          w.cx = w.rho_p.cwiseProduct(w.tmp);
+          rows_apply_t(w, w.cx, -1.0, w.gu, w.gx);
         },
         work);
-    if (!changed) break;
+    return r;
   }
-  for_each_step([&](int, auto cur, auto) { std::get<0>(cur).bt = std::get<0>(cur).b; }, work);
-  // Candidate point: z the projection of the rows, y with the sign of its active side.
-  bool finite = true;
-  for_each_stage(
-      [&](int, auto& w) {
-        rows_apply(w, w.u, w.x, w.cx);
-        for (int i = 0; i < w.z.size(); ++i) {
-          w.z[i] = std::clamp(w.cx[i], w.lo[i], w.hi[i]);
-          if (w.act[i] == 0) w.y[i] = 0.0;
-          else if (w.kind[i] != detail::admm::RowKind::kEq) w.y[i] = w.act[i] < 0 ? std::min(w.y[i], 0.0) : std::max(w.y[i], 0.0);
-        }
-        finite = finite && legqp::all_finite(w.x) && legqp::all_finite(w.u) && legqp::all_finite(w.y);
-      },
-      work);
-  const detail::admm::Residuals pr = residuals(work, c);
-  const bool better = finite && detail::admm::polish_better(pr, res);
-  if (better) {
-    res = pr;
-    return true;
+  // One correction: the dynamics defects as offsets, the regularised solve, the step on (u, x, pip, y).
+  void polish_refine() noexcept {
+    for_each_step(
+        [&](int, auto cur, auto nxt) {
+          auto& w = std::get<0>(cur);
+          const auto& wn = std::get<0>(nxt);
+          w.bt = w.b - wn.x;
+          detail::gemm_add_blocked(w.bt, w.A, w.x);
+          detail::gemm_add_blocked(w.bt, w.B, w.u);
+        },
+        work);
+    riccati_solve<true>(work, fac_pol, Vec<nx0>::Zero().eval());
+    for_each_stage(
+        [&](int k, auto& w) {
+          if (k > 0) w.x += w.xt;
+          w.u += w.ut;
+          w.pip += w.pi;
+          rows_apply(w, w.ut, w.xt, w.cx);
+          w.y += w.rho_p.cwiseProduct(w.cx - w.tmp);
+        },
+        work);
   }
-  restore_admm_point(work);
-  return false;
+  void polish_finish() noexcept { reset_dynamics_offsets(work); }
+  bool polish_finite() noexcept {
+    bool finite = true;
+    for_each_stage(
+        [&](int, const auto& w) {
+          finite = finite && legqp::all_finite(w.x) && legqp::all_finite(w.u) && legqp::all_finite(w.y);
+        },
+        work);
+    return finite;
+  }
+  detail::admm::Residuals residuals() noexcept { return ocp_admm::residuals(work, c); }
+};
+
+/// OSQP's polish (admm::Polish) on the stages: works on the iterate in place, factorising into fac_pol (counted
+/// in info); restores the ADMM point unless the worse of its residuals improves. True when the polished point is
+/// kept (res is then its residuals).
+template <class Work, class Factors, class X0>
+bool polish(Work& work, Factors& fac_pol, const X0& x0, double c, const AdmmSettings& s, SolveInfo& info,
+            detail::admm::Residuals& res) noexcept {
+  PolishOps<Work, Factors, X0> ops{work, fac_pol, x0, c, s.delta};
+  return detail::admm::Polish::run(ops, s, info, res);
 }
 
 }  // namespace legqp::detail::ocp_admm
