@@ -72,14 +72,22 @@ struct RiccatiStage {
   }
 };
 
+/// The pivot classification of the recursion's Cholesky (see cholesky_lower): an IPM keeps the defaults, which
+/// regularise a pivot singular to working precision; a method that must fail on any non-positive pivot sets both
+/// to 0.
+struct RiccatiPivots {
+  double neg_tol = 1e-9;
+  double tiny = 1e-14;
+};
+
 /// Cholesky of the leading nf x nf block of w.L: row-oriented loops for small fixed blocks, column axpys for
 /// large heap blocks (same pivot classification).
 template <class Wk>
-CholResult riccati_cholesky(Wk& w, int nf) noexcept {
+CholResult riccati_cholesky(Wk& w, int nf, RiccatiPivots piv = {}) noexcept {
   if constexpr (Wk::kLarge) {
-    return cholesky_lower_cols(w.L, nf);
+    return cholesky_lower_cols(w.L, nf, piv.neg_tol, piv.tiny);
   } else {
-    return cholesky_lower(w.L, nf);
+    return cholesky_lower(w.L, nf, piv.neg_tol, piv.tiny);
   }
 }
 
@@ -88,9 +96,9 @@ CholResult riccati_cholesky(Wk& w, int nf) noexcept {
 /// `blocks(st, w, Rt, St, Qt)` writes a stage's blocks and returns whether it wrote St (false: St = 0, not read);
 /// at the terminal stage Qt is its P. Returns kIndefinite at the first stage whose reduced input Hessian is clearly not positive definite;
 /// kSingular when one was singular to working precision and was factorised with a relative 1e-8 added to its
-/// diagonal (the caller may retry with a larger regularisation); kOk otherwise.
+/// diagonal (the caller may retry with a larger regularisation); kOk otherwise. `piv` sets the pivot tolerances.
 template <class Stages, class Work, class Blocks>
-CholResult riccati_factorize(const Stages& stages, Work& work, Blocks&& blocks) noexcept {
+CholResult riccati_factorize(const Stages& stages, Work& work, Blocks&& blocks, RiccatiPivots piv = {}) noexcept {
   CholResult result = CholResult::kOk;
   {
     const auto& st = stages.terminal();
@@ -125,7 +133,7 @@ CholResult riccati_factorize(const Stages& stages, Work& work, Blocks&& blocks) 
               Rc(a, b) = Rk(w.free_idx[a], w.free_idx[b]) + PB.col(a).dot(st.B.col(w.free_idx[b]));
         }
         w.L = Rc;
-        const CholResult r = riccati_cholesky(w, nf);
+        const CholResult r = riccati_cholesky(w, nf, piv);
         if (r == CholResult::kIndefinite) {
           result = r;
           return;
@@ -138,7 +146,7 @@ CholResult riccati_factorize(const Stages& stages, Work& work, Blocks&& blocks) 
           double dmax = 1.0;
           for (int a = 0; a < nf; ++a) dmax = std::max(dmax, std::abs(Rc(a, a)));
           for (int a = 0; a < nf; ++a) w.L(a, a) += 1e-8 * dmax;
-          if (riccati_cholesky(w, nf) != CholResult::kOk) {
+          if (riccati_cholesky(w, nf, piv) != CholResult::kOk) {
             result = CholResult::kIndefinite;
             return;
           }
@@ -185,8 +193,10 @@ CholResult riccati_factorize(const Stages& stages, Work& work, Blocks&& blocks) 
 }
 
 /// \brief Solves the factorised system for the gradients `gradient(st, w, gu, gx)` supplies and the dynamics
-/// right-hand sides `w.rb`: fills every stage's du (zero on fixed inputs), dx (dx_0 = 0) and dpi.
-template <class Stages, class Work, class Gradient>
+/// right-hand sides `w.rb`: fills every stage's du (zero on fixed inputs), dx (dx_0 = 0) and, with WithDpi, dpi.
+///
+/// A stage's `w.rb` is first read after `gradient` has been called for that stage, so the callback may set it.
+template <bool WithDpi = true, class Stages, class Work, class Gradient>
 void riccati_solve(const Stages& stages, Work& work, Gradient&& gradient) noexcept {
   {
     const auto& st = stages.terminal();
@@ -248,8 +258,10 @@ void riccati_solve(const Stages& stages, Work& work, Gradient&& gradient) noexce
         wn.dx = w.rb;
         pat_add_mul(w.a_pat, st.A, w.dx, wn.dx);
         pat_add_mul(w.b_pat, st.B, w.du, wn.dx);
-        w.dpi = wn.p;
-        gemm_add(w.dpi, wn.P, wn.dx);
+        if constexpr (WithDpi) {
+          w.dpi = wn.p;
+          gemm_add(w.dpi, wn.P, wn.dx);
+        }
       },
       stages, work);
 }
