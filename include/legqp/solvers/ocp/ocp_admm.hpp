@@ -11,7 +11,7 @@
 /// Layout: this class holds the method (its API, and the steps that the shared ADMM sequence,
 /// detail::admm::Driver in admm/admm_common.hpp, calls in turn); the stage storage and the row operator are in
 /// detail/ocp_admm_stage.hpp, the change detection, convexity test and Ruiz scaling in detail/ocp_admm_setup.hpp,
-/// the Riccati factorisation and solve of the x-update in detail/ocp_admm_riccati.hpp, the starts, the ADMM step,
+/// the x-update on the kernel's Riccati recursion in detail/ocp_admm_riccati.hpp, the starts, the ADMM step,
 /// the residuals and the solution in detail/ocp_admm_iterate.hpp, the certificates in
 /// detail/ocp_admm_certificates.hpp and the polish in detail/ocp_admm_polish.hpp.
 

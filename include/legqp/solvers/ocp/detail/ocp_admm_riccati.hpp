@@ -1,174 +1,112 @@
 #pragma once
 /// \file ocp_admm_riccati.hpp
-/// \brief OcpAdmm's x-update: the backward Riccati factorisation of the stage-wise KKT system with the rows'
-/// weights (rho for the ADMM, 1/delta on the active rows for the polish), and its solve for a right-hand side.
+/// \brief OcpAdmm's x-update on the kernel layer's Riccati recursion (kernels/riccati.hpp): the stage blocks
+/// with the rows' weights (rho for the ADMM, 1/delta on the active rows for the polish), and the solve for
+/// absolute (u, x) with x_0 given.
 ///
-/// This is deliberately not the kernel layer's recursion (kernels/riccati.hpp, the square-root form
-/// P = Qt + A'P A - Wt Wt' with Wt = (St + B'P A)' L^{-T}): it keeps the explicit gain K = -Rb^{-1} Sb and
-/// P = Q + A'P A + Sb' K of every stage, so that one factorisation serves the many solves of the iterations and of
-/// later solves with the same matrices and rho at the cost of a matrix-vector product per stage. The two forms
-/// round differently: merging them would change OcpAdmm's results.
+/// The kernel solves for a step from dx_0 = 0; OcpAdmm's x_0 is data, so its solve folds x_0 into stage 0:
+/// rb_0 = A_0 x_0 + bt_0 and gu_0 += St_0 x_0, after which x_k = dx_k for k > 0. Its factor (L, Wt, P) stays in
+/// the factor stages, so one factorisation serves the many solves of the iterations.
 
 #include <Eigen/Core>
-#include <tuple>
 #include <type_traits>
 
 #include "legqp/core/numeric.hpp"
 #include "legqp/core/storage.hpp"
 #include "legqp/kernels/cholesky.hpp"
 #include "legqp/kernels/gemm.hpp"
-#include "legqp/kernels/triangular.hpp"
+#include "legqp/kernels/riccati.hpp"
 #include "legqp/qp/ocp_qp.hpp"
 #include "legqp/solvers/ocp/detail/ocp_admm_stage.hpp"
 
 namespace legqp::detail::ocp_admm {
 
-/// Stage Hessian of the x-update: [R S; S' Q] + sigma I + rows' * diag(weights) * rows, into the stage's Ru, Sx
-/// and Qx.
-template <class W, class V, class MQ>
-void stage_hessian(W& w, const V& wt, double sigma, MQ& Qx) noexcept {
+/// Stage blocks of the x-update (the kernel's stage-block callback): [R S; S' Q] + sigma I + rows' diag(wt) rows,
+/// into (Rt, St, Qt); f holds the weighted rows. Always writes St.
+template <class W, class F, class V, class MR, class MS, class MQ>
+bool stage_blocks(const W& w, F& f, const V& wt, double sigma, MR& Rt, MS& St, MQ& Qt) noexcept {
   constexpr int nbu = W::nbu, nbx = W::nbx, ng = W::ng;
-  auto& Ru = w.Ru;
-  auto& Sx = w.Sx;
-  Ru = w.R;
-  Ru.diagonal().array() += sigma;
-  Qx = w.Q;
-  Qx.diagonal().array() += sigma;
-  Sx = w.S;
-  for (int i = 0; i < nbu; ++i) Ru(w.idxbu[i], w.idxbu[i]) += wt[i] * w.abu[i] * w.abu[i];
-  for (int i = 0; i < nbx; ++i) Qx(w.idxbx[i], w.idxbx[i]) += wt[nbu + i] * w.abx[i] * w.abx[i];
+  Rt = w.R;
+  Rt.diagonal().array() += sigma;
+  Qt = w.Q;
+  Qt.diagonal().array() += sigma;
+  St = w.S;
+  for (int i = 0; i < nbu; ++i) Rt(w.idxbu[i], w.idxbu[i]) += wt[i] * w.abu[i] * w.abu[i];
+  for (int i = 0; i < nbx; ++i) Qt(w.idxbx[i], w.idxbx[i]) += wt[nbu + i] * w.abx[i] * w.abx[i];
   if constexpr (ng > 0) {
     const Vec<ng> wg = wt.template tail<ng>();
-    w.WD.noalias() = wg.asDiagonal() * w.D;
-    w.WC.noalias() = wg.asDiagonal() * w.C;
-    detail::gemm_add_blocked(Ru, w.D.transpose(), w.WD);
-    detail::gemm_add_blocked(Sx, w.WD.transpose(), w.C);
-    detail::gemm_add_blocked(Qx, w.C.transpose(), w.WC);
+    f.WD.noalias() = wg.asDiagonal() * w.D;
+    f.WC.noalias() = wg.asDiagonal() * w.C;
+    detail::gemm_add_blocked(Rt, w.D.transpose(), f.WD);
+    detail::gemm_add_blocked(St, f.WD.transpose(), w.C);
+    detail::gemm_add_blocked(Qt, w.C.transpose(), f.WC);
   }
+  return true;
 }
 
-/// Cholesky of the stage's reduced input Hessian into f: Eigen's LLT on fixed blocks, the in-place column
-/// kernel on heap blocks (Eigen's blocked LLT would take heap scratch there). False on a non-positive pivot.
-template <class F, class M>
-bool factor_inputs(F& f, const M& Rb) noexcept {
-  if constexpr (F::kLarge) {
-    f.L = Rb;
-    return detail::cholesky_lower_cols(f.L, F::nu, 0.0, 0.0) == detail::CholResult::kOk;
-  } else {
-    f.llt.compute(Rb);
-    return f.llt.info() == Eigen::Success && f.llt.matrixLLT().diagonal().minCoeff() > 0.0;
-  }
-}
-
-/// X <- Rb^{-1} X, column by column, with the factor of factor_inputs.
-template <class F, class X>
-void solve_inputs(const F& f, X& X_) noexcept {
-  if constexpr (F::kLarge) {
-    if constexpr (X::ColsAtCompileTime != 0)  // (a first stage with x_0 eliminated has K of 0 columns)
-      for (Eigen::Index j = 0; j < X_.cols(); ++j) {
-        detail::solve_lower_cols(f.L, F::nu, X_.col(j));
-        detail::solve_lower_transpose_cols(f.L, F::nu, X_.col(j));
-      }
-  } else if constexpr (X::ColsAtCompileTime != 0) {  // (zero columns: Eigen would bind a null reference)
-    f.llt.solveInPlace(X_);
-  }
-}
-
-/// True when every stage's P and K are finite.
+/// True when every stage's factor (L's pivots, Wt, P) is finite.
 template <class Factors>
 bool all_finite_factor(const Factors& F) noexcept {
   bool ok = true;
-  for_each_stage([&](int, const auto& f) { ok = ok && legqp::all_finite(f.P) && legqp::all_finite(f.K); }, F);
+  for_each_stage(
+      [&](int, const auto& f) {
+        ok = ok && legqp::all_finite(f.P) && legqp::all_finite(f.Wt) && legqp::all_finite(f.Ldinv);
+      },
+      F);
   return ok;
 }
 
 /// Backward Riccati factorisation into F with row weights rho (ADMM) or rho_p (polish). False on a non-positive
-/// pivot or a non-finite factor.
+/// pivot (no regularised retry: the ADMM's sigma keeps the blocks definite) or a non-finite factor.
 template <class Work, class Factors>
 bool factorize(Work& work, Factors& F, double sigma, bool for_polish) noexcept {
-  bool ok = true;
-  {
-    auto& w = work.terminal();
-    using W = std::remove_cvref_t<decltype(w)>;
-    Mat<W::nx, W::nx> Qx;
-    stage_hessian(w, for_polish ? w.rho_p : w.rho, sigma, Qx);
-    F.terminal().P = Qx;
-  }
-  for_each_step_reverse(
-      [&](int, auto cur, auto nxt) {
-        auto& w = std::get<0>(cur);
-        auto& f = std::get<1>(cur);
-        const auto& fn = std::get<1>(nxt);
+  // The patterns of the scaled A and B (those of the given ones): cheap beside the factorisation, and found here
+  // so that the two factor arrays need no setup of their own.
+  for_each_stage(
+      [&](int k, const auto& w, auto& f) {
         using W = std::remove_cvref_t<decltype(w)>;
-        constexpr int nu = W::nu, nx = W::nx;
-        Mat<nx, nx> Qx;
-        stage_hessian(w, for_polish ? w.rho_p : w.rho, sigma, Qx);
-        Mat<W::nx_next, nx> PA = Mat<W::nx_next, nx>::Zero();
-        detail::gemm_add_blocked(PA, fn.P, w.A);
-        Mat<nx, nx> Pk = Qx;
-        detail::gemm_add_blocked(Pk, w.A.transpose(), PA);
-        if constexpr (nu > 0) {
-          // Rb = Ru + B'PB and Sb = Sx + B'PA, accumulated in place.
-          w.BP.setZero();
-          detail::gemm_add_blocked(w.BP, w.B.transpose(), fn.P);
-          detail::gemm_add_blocked(w.Ru, w.BP, w.B);
-          detail::gemm_add_blocked(w.Sx, w.BP, w.A);
-          if (!factor_inputs(f, w.Ru)) {
-            ok = false;
-            return;
-          }
-          f.K = w.Sx;
-          solve_inputs(f, f.K);
-          f.K = -f.K;
-          detail::gemm_add_blocked(Pk, w.Sx.transpose(), f.K);
+        f.x0_stage = k == 0 && W::nx > 0;
+        if constexpr (W::nx_next > 0) {
+          f.a_pat.find(w.A);
+          f.b_pat.find(w.B);
         }
-        f.P = 0.5 * (Pk + Pk.transpose());
       },
       work, F);
-  return ok && all_finite_factor(F);
+  const CholResult r = detail::riccati_factorize(
+      work, F,
+      [&](const auto& w, auto& f, auto& Rt, auto& St, auto& Qt) {
+        return stage_blocks(w, f, for_polish ? w.rho_p : w.rho, sigma, Rt, St, Qt);
+      },
+      RiccatiPivots{0.0, 0.0});
+  return r == CholResult::kOk && all_finite_factor(F);
 }
 
 /// Solves min sum 1/2 z'H z + [gu; gx]'z subject to x_{k+1} = A x_k + B u_k + bt_k, x_0 = x_init, with the
 /// factorisation F. Result in ut, xt (and pi when WithPi).
 template <bool WithPi, class Work, class Factors, class X0>
-void riccati_solve(Work& work, Factors& F, const X0& x_init) noexcept {
-  F.terminal().p = work.terminal().gx;
-  for_each_step_reverse(
-      [&](int, auto cur, auto nxt) {
-        auto& w = std::get<0>(cur);
-        auto& f = std::get<1>(cur);
-        const auto& fn = std::get<1>(nxt);
+void kkt_solve(Work& work, Factors& F, const X0& x_init) noexcept {
+  constexpr int nx0 = X0::RowsAtCompileTime;
+  detail::riccati_solve<WithPi>(work, F, [&](const auto& w, auto& f, auto& gu, auto& gx) {
+    using W = std::remove_cvref_t<decltype(w)>;
+    gu = w.gu;
+    gx = w.gx;
+    if constexpr (W::nx_next > 0) f.rb = w.bt;
+    if constexpr (nx0 > 0 && W::nx == nx0 && W::nx_next > 0) {
+      if (f.x0_stage) {
+        detail::gemm_add_blocked(gu, f.Sk, x_init);
+        detail::gemm_add_blocked(f.rb, w.A, x_init);
+      }
+    }
+  });
+  for_each_stage(
+      [&](int k, auto& w, const auto& f) {
         using W = std::remove_cvref_t<decltype(w)>;
-        Vec<W::nx_next> h = fn.p;
-        detail::gemm_add_blocked(h, fn.P, w.bt);
-        f.p = w.gx;
-        detail::gemm_add_blocked(f.p, w.A.transpose(), h);
-        if constexpr (W::nu > 0) {
-          Vec<W::nu> rb = w.gu;
-          detail::gemm_add_blocked(rb, w.B.transpose(), h);
-          f.kv = rb;
-          solve_inputs(f, f.kv);
-          f.kv = -f.kv;
-          detail::gemm_add_blocked(f.p, f.K.transpose(), rb);
+        w.ut = f.du;
+        w.xt = f.dx;
+        if constexpr (nx0 > 0 && W::nx == nx0) {
+          if (k == 0) w.xt = x_init;
         }
-      },
-      work, F);
-  work.template stage<0>().xt = x_init;
-  for_each_step(
-      [&](int, auto cur, auto nxt) {
-        auto& w = std::get<0>(cur);
-        const auto& f = std::get<1>(cur);
-        auto& wn = std::get<0>(nxt);
-        const auto& fn = std::get<1>(nxt);
-        w.ut = f.kv;
-        detail::gemm_add_blocked(w.ut, f.K, w.xt);
-        wn.xt = w.bt;
-        detail::gemm_add_blocked(wn.xt, w.A, w.xt);
-        detail::gemm_add_blocked(wn.xt, w.B, w.ut);
-        if constexpr (WithPi) {
-          w.pi = fn.p;
-          detail::gemm_add_blocked(w.pi, fn.P, wn.xt);
-        }
+        if constexpr (WithPi) w.pi = f.dpi;
       },
       work, F);
 }

@@ -1,22 +1,21 @@
 #pragma once
 /// \file ocp_admm_stage.hpp
 /// \brief OcpAdmm's per-stage storage, split by what it holds (the matrices last seen, the Ruiz scaling, the
-/// scaled problem, the ADMM iterate, the x-update's vectors, the polish's active set, the factorisation's
-/// scratch), its cached Riccati factor, and the stage's row operator (boxes and general rows, scaled) with its
-/// transpose.
+/// scaled problem, the ADMM iterate, the x-update's vectors, the polish's active set, the convexity test's
+/// scratch), its cached Riccati factor (the kernel's stage), and the stage's row operator (boxes and general
+/// rows, scaled) with its transpose.
 ///
 /// Rows of a stage are ordered [input boxes, state boxes, general rows]. Blocks with an input or row dimension are
 /// `BigMat`: fixed-size when small, heap-allocated once, in the constructors here, when a condensed stage is over
 /// the fixed-size limit.
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <type_traits>
 
 #include "legqp/core/storage.hpp"
 #include "legqp/kernels/gemm.hpp"
+#include "legqp/kernels/riccati.hpp"
 #include "legqp/solvers/admm/admm_common.hpp"
 
 namespace legqp::detail {
@@ -139,27 +138,14 @@ struct OcpAdmmPolishSet {
   std::array<int, m> act{};
 };
 
-/// Scratch of the factorisation: the stage Hessian's input blocks (Ru becomes R + B'PB, Sx becomes S + B'PA),
-/// the row-weighted rows and B'P; kept here so that no large block lives on the stack. H is the convexity test's
-/// [R S; S' Q] when it is over the fixed-size limit (else the test keeps it on the stack).
+/// The convexity test's [R S; S' Q] when it is over the fixed-size limit (else the test keeps it on the stack):
+/// kept here so that no large block lives on the stack.
 template <class Shape>
-struct OcpAdmmFactorScratch {
+struct OcpAdmmConvexityScratch {
   static constexpr int nh_big = kFitsFixed<Shape::nx + Shape::nu, Shape::nx + Shape::nu> ? 0 : Shape::nx + Shape::nu;
-  BigMat<Shape::nu, Shape::nu> Ru;
-  BigMat<Shape::nu, Shape::nx> Sx;
-  BigMat<Shape::ng, Shape::nu> WD;
-  BigMat<Shape::ng, Shape::nx> WC;
-  BigMat<Shape::nu, Shape::nx_next> BP;
   BigMat<nh_big, nh_big> H;
 
-  OcpAdmmFactorScratch() {
-    allocate(Ru, Shape::nu, Shape::nu);
-    allocate(Sx, Shape::nu, Shape::nx);
-    allocate(WD, Shape::ng, Shape::nu);
-    allocate(WC, Shape::ng, Shape::nx);
-    allocate(BP, Shape::nu, Shape::nx_next);
-    allocate(H, nh_big, nh_big);
-  }
+  OcpAdmmConvexityScratch() { allocate(H, nh_big, nh_big); }
 };
 
 /// Per-stage workspace of OcpAdmm: its parts as bases, so that the algorithm reads the fields by name (w.A, w.x)
@@ -171,29 +157,27 @@ struct OcpAdmmStage : OcpAdmmMatrixCache<Shape>,
                       OcpAdmmIterate<Shape>,
                       OcpAdmmStep<Shape>,
                       OcpAdmmPolishSet<Shape>,
-                      OcpAdmmFactorScratch<Shape> {
+                      OcpAdmmConvexityScratch<Shape> {
   static constexpr int nx = Shape::nx, nu = Shape::nu, nbx = Shape::nbx, nbu = Shape::nbu, ng = Shape::ng,
                        nx_next = Shape::nx_next;
   static constexpr int m = kOcpAdmmRows<Shape>;
 };
 
-/// Cached Riccati factorisation of one stage: u = K x + kv, value function 1/2 x'P x + p'x. The input Hessian's
-/// Cholesky factor is Eigen's fixed-size LLT when nu x nu fits, else a heap block factorised in place.
+/// \brief Cached factorisation of one stage's x-update: the kernel's Riccati stage (kernels/riccati.hpp: factor
+/// L, Wt, P and the solve's vectors) with every input free, and the row-weighted rows the stage blocks are built
+/// from. One factorisation serves every solve until the matrices, sigma or the row weights change.
 template <class Shape>
-struct OcpAdmmFactor {
-  static constexpr int nx = Shape::nx, nu = Shape::nu;
-  static constexpr bool kLarge = !kFitsFixed<nu, nu>;
-  using Llt = std::conditional_t<(nu > 0 && !kLarge), Eigen::LLT<Mat<nu, nu>>, char>;
-  Llt llt{};
-  BigMat<kLarge ? nu : 0, kLarge ? nu : 0> L;  // lower factor (kLarge only)
-  BigMat<nu, nx> K;
-  Mat<nx, nx> P = Mat<nx, nx>::Zero();
-  Vec<nx> p = Vec<nx>::Zero();
-  Vec<nu> kv = Vec<nu>::Zero();
+struct OcpAdmmFactor : RiccatiStage<Shape> {
+  BigMat<Shape::ng, Shape::nu> WD;  // diag(weights) D
+  BigMat<Shape::ng, Shape::nx> WC;  // diag(weights) C
+  bool x0_stage = false;            // stage 0 with x_0 given: its solve folds x_0 into the gradient and rb
 
   OcpAdmmFactor() {
-    allocate(L, kLarge ? nu : 0, kLarge ? nu : 0);
-    allocate(K, nu, nx);
+    // ADMM fixes no input: the kernel's elimination of fixed inputs is the identity here.
+    for (int j = 0; j < Shape::nu; ++j) this->free_idx[j] = j;
+    this->nfree = Shape::nu;
+    allocate(WD, Shape::ng, Shape::nu);
+    allocate(WC, Shape::ng, Shape::nx);
   }
 };
 
