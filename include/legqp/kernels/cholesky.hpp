@@ -6,11 +6,18 @@
 /// positive semidefinite) or merely singular to working precision. No allocation: they write only to the
 /// storage given.
 /// Also the online active set's two: its in-place upper factor of the projected Hessian, whose zero pivots a
-/// caller's policy handles (regularisation, negative-curvature test), and its whole-H semidefiniteness test.
+/// caller's policy handles (regularisation, negative-curvature test), and its whole-H semidefiniteness test; and,
+/// for the dense solvers that factor one whole matrix many times (DenseAdmm's KKT matrix, ProxAlm's primal Newton
+/// matrix), the blocked factor they hold (`BlockedCholesky`) and the pivoted LDL' test of a Hessian's convexity
+/// (`semidefinite_ldlt`).
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+
+#include "legqp/core/numeric.hpp"
+#include "legqp/core/storage.hpp"
 
 namespace legqp::detail {
 
@@ -160,6 +167,43 @@ CholResult cholesky_semidefinite_test(Eigen::MatrixBase<Derived>& M, int n, doub
       M.col(j + 1 + c).segment(j + 1 + c, r - c) -= M(j + 1 + c, j) * M.col(j).segment(j + 1 + c, r - c);
   }
   return result;
+}
+
+/// \brief A whole dense matrix's Cholesky factor, held for repeated solves: Eigen's blocked LLT, whose vectorised
+/// panels beat column axpys on the 100-300 variable matrices of the condensed MPC. Its memory is taken in the
+/// constructor (heap-allocated once above Eigen's fixed-size limit); `factor` and `solve_in_place` allocate nothing.
+template <int N>
+class BlockedCholesky {
+ public:
+  explicit BlockedCholesky(int n = N) : llt_(n) {}
+
+  /// Factors the lower triangle of K. kOk when every pivot was positive and the factor is finite; kIndefinite
+  /// when a pivot was not positive, kSingular when a non-finite entry got through (NaN is no failed pivot).
+  template <class M>
+  CholResult factor(const M& K) noexcept {
+    llt_.compute(K);
+    if (llt_.info() != Eigen::Success) return CholResult::kIndefinite;
+    return legqp::all_finite(llt_.matrixLLT()) ? CholResult::kOk : CholResult::kSingular;
+  }
+  /// v <- K^{-1} v with the last factor.
+  template <class V>
+  void solve_in_place(V& v) const noexcept {
+    llt_.solveInPlace(v);
+  }
+
+ private:
+  Eigen::LLT<BigMat<N, N>> llt_;
+};
+
+/// \brief The convexity test of a symmetric Hessian by a pivoted LDL' (Eigen's, diagonal pivoting): true when no
+/// pivot of D is below -tol. Needs no positive pivots, so it accepts semidefinite H. `ldlt` is the caller's,
+/// sized once (an LDLT of a heap block allocates when it is constructed, not when it computes).
+template <class Ldlt, class M>
+bool semidefinite_ldlt(Ldlt& ldlt, const M& H, int n, double tol) noexcept {
+  ldlt.compute(H);
+  for (int i = 0; i < n; ++i)
+    if (!(ldlt.vectorD()[i] >= -tol)) return false;
+  return true;
 }
 
 }  // namespace legqp::detail

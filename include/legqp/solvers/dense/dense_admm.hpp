@@ -12,6 +12,7 @@
 #include "legqp/core/solver.hpp"
 #include "legqp/core/status.hpp"
 #include "legqp/core/storage.hpp"
+#include "legqp/kernels/cholesky.hpp"
 #include "legqp/core/timer.hpp"
 #include "legqp/qp/dense_qp.hpp"
 #include "legqp/solvers/dense/detail/dense_input.hpp"
@@ -107,11 +108,7 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
 
   bool convex() noexcept {
     if (n_ == 0) return true;
-    ldlt_.compute(H0_);
-    const double tol = 1e-9 * (1.0 + H0_.cwiseAbs().maxCoeff());
-    for (int i = 0; i < n_; ++i)
-      if (!(ldlt_.vectorD()[i] >= -tol)) return false;
-    return true;
+    return detail::semidefinite_ldlt(ldlt_, H0_, n_, 1e-9 * (1.0 + H0_.cwiseAbs().maxCoeff()));
   }
 
   // Entry (r, j) of the unscaled general rows [A; C].
@@ -194,9 +191,9 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
 
   // ---- factorisation --------------------------------------------------------------------------------------
 
-  // K = P + sigma I + G' diag(w_g) G + diag(w_box .* d.^2 .* e_box.^2) into the given LLT.
+  // K = P + sigma I + G' diag(w_g) G + diag(w_box .* d.^2 .* e_box.^2) into the given factor.
   template <class Wt>
-  bool factorize(Eigen::LLT<BigMat<NV, NV>>& llt, const Wt& wt, double sigma) noexcept {
+  bool factorize(detail::BlockedCholesky<NV>& llt, const Wt& wt, double sigma) noexcept {
     if (n_ == 0) return true;
     for (int r = 0; r < mg_; ++r) W_.row(r) = wt[r] * G_.row(r);
     K_ = P_;
@@ -206,9 +203,8 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
       const double a = e_[mg_ + j] * d_[j];
       K_(j, j) += sigma + wt[mg_ + j] * a * a;
     }
-    llt.compute(K_);
-    return llt.info() == Eigen::Success && llt.matrixLLT().diagonal().minCoeff() > 0.0 &&
-           legqp::all_finite(llt.matrixLLT());
+    // (A successful LLT has positive pivots: with a finite factor, the old test of its smallest diagonal entry.)
+    return llt.factor(K_) == detail::CholResult::kOk;
   }
 
   bool refactor(SolveInfo& info) noexcept {
@@ -270,7 +266,7 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
     xt_ = sigma * x_prev_ - q_;
     tm_ = rho_v_.cwiseProduct(z_prev_) - y_;
     rows_apply_t(tm_, xt_);
-    if (n_ > 0) llt_.solveInPlace(xt_);
+    if (n_ > 0) llt_.solve_in_place(xt_);
     rows_apply(xt_, cx_);
     x_ = alpha * xt_ + (1.0 - alpha) * x_prev_;
     for (int r = 0; r < m_; ++r)
@@ -351,7 +347,7 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
     tm_ = rho_p_.cwiseProduct(target_);
     x_ = settings_.delta * x_prev_ - q_;
     rows_apply_t(tm_, x_);
-    if (n_ > 0) llt_pol_.solveInPlace(x_);
+    if (n_ > 0) llt_pol_.solve_in_place(x_);
     rows_apply(x_, cx_);
     y_ = rho_p_.cwiseProduct(cx_ - target_);
   }
@@ -374,7 +370,7 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
     return r;
   }
   void polish_refine() noexcept {
-    if (n_ > 0) llt_pol_.solveInPlace(xt_);
+    if (n_ > 0) llt_pol_.solve_in_place(xt_);
     x_ += xt_;
     rows_apply(xt_, cx_);
     y_ += rho_p_.cwiseProduct(cx_ - tm_);
@@ -408,7 +404,7 @@ class DenseAdmm<DenseQp<NV, NEQ, NIN>> : public detail::admm::SolverState {
   BigMat<NEQ, NV> A0_;
   BigMat<NIN, NV> C0_;
   BigMat<NG, NV> G_, W_;
-  Eigen::LLT<BigMat<NV, NV>> llt_, llt_pol_;
+  detail::BlockedCholesky<NV> llt_, llt_pol_;
   Eigen::LDLT<BigMat<NV, NV>> ldlt_;
   DenseKktWorkspace<NV, NEQ, NIN> kkt_ws_;
   BigVec<NV> d_, q_, x_, x_prev_, xt_, gx_, tn_, tn2_, colnorm_;

@@ -16,6 +16,7 @@
 #include "legqp/core/solver.hpp"
 #include "legqp/core/status.hpp"
 #include "legqp/core/storage.hpp"
+#include "legqp/kernels/cholesky.hpp"
 #include "legqp/core/timer.hpp"
 #include "legqp/qp/dense_qp.hpp"
 #include "legqp/qp/equilibration.hpp"
@@ -269,8 +270,7 @@ class ProxAlmSystem {
         M_.template selfadjointView<Eigen::Lower>().rankUpdate(tmp_n_, 1.0 / mu_in_);
       }
     }
-    llt_.compute(M_);
-    return llt_.info() == Eigen::Success;
+    return llt_.factor(M_) != CholResult::kIndefinite;  // (a non-finite M is caught by the iterate's tests)
   }
 
   // Applies the primal Newton matrix M = H + rho I + D_b/mu_in + A'A/mu_eq + C_act'C_act/mu_in to v (into out).
@@ -296,7 +296,7 @@ class ProxAlmSystem {
   template <class V>
   void newton_solve(V& v) noexcept {
     if (primal_) {
-      llt_.solveInPlace(v);
+      llt_.solve_in_place(v);
       return;
     }
     const int d = n_ + neq_ + nact_;
@@ -496,7 +496,7 @@ class ProxAlmSystem {
   BigVec<NIN> z_, ze_, cx_, cdx_;
   BigMat<NK, NK> L_;
   BigMat<NV, NV> M_, AtA_;
-  Eigen::LLT<BigMat<NV, NV>> llt_;
+  BlockedCholesky<NV> llt_;
   DenseKktWorkspace<NV, NEQ, NIN> kkt_ws_;
   bool primal_ = false, force_primal_dual_ = false, ata_ready_ = false;
   BigVec<NK> D_, work_, rhs_;

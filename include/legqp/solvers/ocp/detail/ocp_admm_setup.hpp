@@ -95,8 +95,8 @@ bool convex(Work& work) noexcept {
             H.template bottomRightCorner<nx, nx>().setZero();
           }
           const double tol = 1e-9 * (1.0 + H.cwiseAbs().maxCoeff());
-          Eigen::LDLT<Mat<n, n>> ldlt(H);
-          for (int i = 0; i < n; ++i) ok = ok && ldlt.vectorD()[i] >= -tol;
+          Eigen::LDLT<Mat<n, n>> ldlt(n);
+          ok = ok && detail::semidefinite_ldlt(ldlt, H, n, tol);
         } else if constexpr (n > 0) {
           // Heap block: an LDLT there would allocate, so test H + tol I > 0 by an in-place Cholesky instead
           // (the same criterion up to the tolerance: no eigenvalue below -tol).
