@@ -193,11 +193,11 @@ CholResult riccati_factorize(const Stages& stages, Work& work, Blocks&& blocks, 
 }
 
 /// \brief Solves the factorised system for the gradients `gradient(st, w, gu, gx)` supplies and the dynamics
-/// right-hand sides `w.rb`: fills every stage's du (zero on fixed inputs), dx (dx_0 = 0) and, with WithDpi, dpi.
+/// right-hand sides `w.rb`: fills every stage's du (zero on fixed inputs), dx (dx_0 = 0) and, with `with_dpi`, dpi.
 ///
 /// A stage's `w.rb` is first read after `gradient` has been called for that stage, so the callback may set it.
-template <bool WithDpi = true, class Stages, class Work, class Gradient>
-void riccati_solve(const Stages& stages, Work& work, Gradient&& gradient) noexcept {
+template <class Stages, class Work, class Gradient>
+void riccati_solve(const Stages& stages, Work& work, Gradient&& gradient, bool with_dpi = true) noexcept {
   {
     const auto& st = stages.terminal();
     auto& w = work.terminal();
@@ -258,7 +258,7 @@ void riccati_solve(const Stages& stages, Work& work, Gradient&& gradient) noexce
         wn.dx = w.rb;
         pat_add_mul(w.a_pat, st.A, w.dx, wn.dx);
         pat_add_mul(w.b_pat, st.B, w.du, wn.dx);
-        if constexpr (WithDpi) {
+        if (with_dpi) {  // (a runtime flag: one instantiation serves both uses)
           w.dpi = wn.p;
           gemm_add(w.dpi, wn.P, wn.dx);
         }

@@ -69,7 +69,7 @@ void admm_iteration(Work& work, Factors& F, const X0& x0, double sigma, double a
         rows_apply_t(w, w.tmp, -1.0, w.gu, w.gx);
       },
       work);
-  kkt_solve<false>(work, F, x0);
+  kkt_solve(work, F, x0, false);
   for_each_stage(
       [&](int, auto& w) {
         rows_apply(w, w.ut, w.xt, w.cx);

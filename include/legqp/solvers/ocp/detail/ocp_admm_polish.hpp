@@ -103,7 +103,7 @@ struct PolishOps {
           rows_apply_t(w, w.tmp, -1.0, w.gu, w.gx);
         },
         work);
-    kkt_solve<true>(work, fac_pol, x0);
+    kkt_solve(work, fac_pol, x0, true);
     for_each_stage(
         [&](int, auto& w) {
           w.x = w.xt;
@@ -144,7 +144,7 @@ struct PolishOps {
           detail::gemm_add_blocked(w.bt, w.B, w.u);
         },
         work);
-    kkt_solve<true>(work, fac_pol, Vec<nx0>::Zero().eval());
+    kkt_solve(work, fac_pol, Vec<nx0>::Zero().eval(), true);
     for_each_stage(
         [&](int k, auto& w) {
           if (k > 0) w.x += w.xt;

@@ -82,11 +82,11 @@ bool factorize(Work& work, Factors& F, double sigma, bool for_polish) noexcept {
 }
 
 /// Solves min sum 1/2 z'H z + [gu; gx]'z subject to x_{k+1} = A x_k + B u_k + bt_k, x_0 = x_init, with the
-/// factorisation F. Result in ut, xt (and pi when WithPi).
-template <bool WithPi, class Work, class Factors, class X0>
-void kkt_solve(Work& work, Factors& F, const X0& x_init) noexcept {
+/// factorisation F. Result in ut, xt (and pi when with_pi: the polish; one instantiation serves both).
+template <class Work, class Factors, class X0>
+void kkt_solve(Work& work, Factors& F, const X0& x_init, bool with_pi) noexcept {
   constexpr int nx0 = X0::RowsAtCompileTime;
-  detail::riccati_solve<WithPi>(work, F, [&](const auto& w, auto& f, auto& gu, auto& gx) {
+  detail::riccati_solve(work, F, [&](const auto& w, auto& f, auto& gu, auto& gx) {
     using W = std::remove_cvref_t<decltype(w)>;
     gu = w.gu;
     gx = w.gx;
@@ -97,7 +97,7 @@ void kkt_solve(Work& work, Factors& F, const X0& x_init) noexcept {
         detail::gemm_add_blocked(f.rb, w.A, x_init);
       }
     }
-  });
+  }, with_pi);
   for_each_stage(
       [&](int k, auto& w, const auto& f) {
         using W = std::remove_cvref_t<decltype(w)>;
@@ -106,7 +106,7 @@ void kkt_solve(Work& work, Factors& F, const X0& x_init) noexcept {
         if constexpr (nx0 > 0 && W::nx == nx0) {
           if (k == 0) w.xt = x_init;
         }
-        if constexpr (WithPi) w.pi = f.dpi;
+        if (with_pi) w.pi = f.dpi;
       },
       work, F);
 }
