@@ -153,4 +153,14 @@ std::unique_ptr<PreparedSolve> make_full_condensed(std::shared_ptr<const FileOcp
   template std::unique_ptr<PreparedSolve> make_full_condensed<SOLVER, N, SETTINGS>(                       \
       std::shared_ptr<const FileOcpQp<N>>, const SETTINGS&, const RunOptions&)
 
+/// The full-condensing runs of every registered dense solver at one horizon, for a TU that includes their headers
+/// (registry_full_n*.cpp, one per horizon).
+#define LEGQP_TOOLS_INSTANTIATE_FULL_DENSE_SOLVERS(N)                    \
+  LEGQP_TOOLS_INSTANTIATE_FULL(DualActiveSet, N, DualActiveSetSettings);   \
+  LEGQP_TOOLS_INSTANTIATE_FULL(GoldfarbIdnani, N, GoldfarbIdnaniSettings); \
+  LEGQP_TOOLS_INSTANTIATE_FULL(OnlineActiveSet, N, OnlineActiveSetSettings); \
+  LEGQP_TOOLS_INSTANTIATE_FULL(ProxAlm, N, ProxAlmSettings);               \
+  LEGQP_TOOLS_INSTANTIATE_FULL(DenseIpm, N, IpmSettings);                  \
+  LEGQP_TOOLS_INSTANTIATE_FULL(DenseAdmm, N, AdmmSettings)
+
 }  // namespace legqp::tools

@@ -10,10 +10,5 @@
 #include "legqp/solvers/dense/prox_alm.hpp"
 
 namespace legqp::tools {
-LEGQP_TOOLS_INSTANTIATE_FULL(DualActiveSet, 10, DualActiveSetSettings);
-LEGQP_TOOLS_INSTANTIATE_FULL(GoldfarbIdnani, 10, GoldfarbIdnaniSettings);
-LEGQP_TOOLS_INSTANTIATE_FULL(OnlineActiveSet, 10, OnlineActiveSetSettings);
-LEGQP_TOOLS_INSTANTIATE_FULL(ProxAlm, 10, ProxAlmSettings);
-LEGQP_TOOLS_INSTANTIATE_FULL(DenseIpm, 10, IpmSettings);
-LEGQP_TOOLS_INSTANTIATE_FULL(DenseAdmm, 10, AdmmSettings);
+LEGQP_TOOLS_INSTANTIATE_FULL_DENSE_SOLVERS(10);
 }  // namespace legqp::tools

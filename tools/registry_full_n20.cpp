@@ -10,10 +10,5 @@
 #include "legqp/solvers/dense/prox_alm.hpp"
 
 namespace legqp::tools {
-LEGQP_TOOLS_INSTANTIATE_FULL(DualActiveSet, 20, DualActiveSetSettings);
-LEGQP_TOOLS_INSTANTIATE_FULL(GoldfarbIdnani, 20, GoldfarbIdnaniSettings);
-LEGQP_TOOLS_INSTANTIATE_FULL(OnlineActiveSet, 20, OnlineActiveSetSettings);
-LEGQP_TOOLS_INSTANTIATE_FULL(ProxAlm, 20, ProxAlmSettings);
-LEGQP_TOOLS_INSTANTIATE_FULL(DenseIpm, 20, IpmSettings);
-LEGQP_TOOLS_INSTANTIATE_FULL(DenseAdmm, 20, AdmmSettings);
+LEGQP_TOOLS_INSTANTIATE_FULL_DENSE_SOLVERS(20);
 }  // namespace legqp::tools

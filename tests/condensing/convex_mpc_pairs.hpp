@@ -1,11 +1,11 @@
 #pragma once
-// Every solver inside ConvexMpc at the horizons the docs name (N = 10 and 20): the dense solvers at Np = 0 (the
-// fully condensed QP DenseQp<12 N, 0, 16 N>, fixed-size, no equality rows), the stage-wise solvers at Np = N and at
-// a partial level. Each solves a standing and a trotting cycle with its settings; the expanded solution must be a
-// KKT point of the sparse problem to what those settings promise, its first forces must match the sparse
-// RiccatiIpm (balance mode) to what that accuracy allows, and a repeated cycle must not allocate. Shared by
-// test_convex_mpc.cpp (N = 10, beside the other ConvexMpc tests, which instantiate some of the same types) and
-// test_convex_mpc_pairs_n20.cpp: one horizon per translation unit, compiled side by side on two cores.
+// The stage-wise solvers inside ConvexMpc, at Np = N and at a partial level. Each solves a standing and a
+// trotting cycle with its settings; the expanded solution must be a KKT point of the sparse problem to what those
+// settings promise, its first forces must match the sparse RiccatiIpm (balance mode) to what that accuracy
+// allows, and a repeated cycle must not allocate. Shared by test_convex_mpc.cpp (N = 10) and
+// test_convex_mpc_pairs_n20.cpp (N = 20): one horizon per translation unit, compiled side by side on two cores.
+// The dense solvers at Np = 0 (DenseQp<12 N, 0, 16 N>) are the registry's --np 0 runs on those same types, checked
+// on the reference problems, allocation included, by tests/tools/test_registry_condensing.cpp.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -15,12 +15,6 @@
 #include "alloc_counter.hpp"
 #include "legqp/mpc/convex_mpc.hpp"
 #include "legqp/solvers/admm_settings.hpp"
-#include "legqp/solvers/dense/dense_admm.hpp"
-#include "legqp/solvers/dense/dense_ipm.hpp"
-#include "legqp/solvers/dense/dual_active_set.hpp"
-#include "legqp/solvers/dense/goldfarb_idnani.hpp"
-#include "legqp/solvers/dense/online_active_set.hpp"
-#include "legqp/solvers/dense/prox_alm.hpp"
 #include "legqp/solvers/ocp/ocp_admm.hpp"
 #include "legqp/solvers/ocp/riccati_ipm.hpp"
 
@@ -81,16 +75,6 @@ Vec<12> reference_forces(const Case<N>& c) {
   return ref->first_forces();
 }
 
-// Friction-pyramid sides of a condensed dense QP with a multiplier > 1e-8 at the solution (the solvers differ on
-// the weakly active ones, e.g. rows of swing feet, whose forces lb = ub = 0 fixes). The cases must make some bind.
-template <class Mpc>
-int active_rows(const Mpc& mpc) {
-  const auto& sol = mpc.condensed_solution();
-  int n = 0;
-  for (Eigen::Index i = 0; i < sol.lam_lg.size(); ++i) n += (sol.lam_lg[i] > 1e-8) + (sol.lam_ug[i] > 1e-8);
-  return n;
-}
-
 // Solves the case with ConvexMpc<N, Np, Solver> and the given settings; checks status, the KKT residual of the
 // expanded solution on the sparse problem, the first forces against the reference and no allocation per cycle.
 template <int N, int Np, template <class> class Solver>
@@ -103,14 +87,9 @@ void check_pair(const char* solver, const Case<N>& c, const typename ConvexMpc<N
   ASSERT_EQ(info.status, Status::kSolved) << to_string(info.status);
   const KktResidual res = kkt_residual(mpc->problem(), mpc->solution());
   const double du = (mpc->first_forces() - u_ref).template lpNorm<Eigen::Infinity>();
-  int active = -1;
-  if constexpr (Np == 0) {
-    active = active_rows(*mpc);
-    EXPECT_GT(active, 0);
-  }
-  std::printf("[ measured ] %-15s N %d Np %2d %-8s iterations %3d  rows with lam > 1e-8: %2d"
+  std::printf("[ measured ] %-15s N %d Np %2d %-8s iterations %3d"
               "  KKT stat %.2e eq %.2e ineq %.2e comp %.2e  |du0| %.2e N  (|u0| %.1f N)\n",
-              solver, N, Np, c.name, info.iterations, active, res.stat, res.eq, res.ineq, res.comp, du,
+              solver, N, Np, c.name, info.iterations, res.stat, res.eq, res.ineq, res.comp, du,
               u_ref.template lpNorm<Eigen::Infinity>());
   EXPECT_LE(res.max(), kkt_tol);
   EXPECT_LE(du, force_tol);
@@ -153,44 +132,11 @@ inline AdmmSettings polished() {
 
 }  // namespace legqp::test::pairs
 
-// The pairs of one horizon N, as tests named <Solver>N<N>; test_convex_mpc.cpp expands it for N = 10,
+// The stage-wise pairs of one horizon N, as tests named <Solver>N<N>; test_convex_mpc.cpp expands them for N = 10,
 // test_convex_mpc_pairs_n20.cpp for N = 20.
-//  - DenseIpm, ConvexMpc's default IpmSettings{} (HPIPM speed mode): stationarity <= tol_stat = 1e-6 and the other
-//    residuals <= 1e-8; the expansion makes the dynamics rows exact and keeps the stationarity of the forces, so
-//    the sparse problem's KKT residual is the dense one's: 1e-6.
-//  - ProxAlm, ProxQP's defaults: its own test at eps_abs = 1e-5, the contract's kkt_tol = 1e-6 on top; forces to
-//    ten times the IPM's accuracy.
-//  - OnlineActiveSet (qpOASES's defaults: H = B'QB + 1e-5 I is positive definite), DualActiveSet and
-//    GoldfarbIdnani solve the KKT system of their final working set directly, so the residuals are rounding
-//    errors: 1e-8 leaves room for the conditioning of the condensed Hessian (forces weighted 1e-5 next to states
-//    weighted up to 200), and the forces are limited by the reference's accuracy, 1e-4 N.
-//  - The ADMMs at the contract's tolerance with polish (`polished()`).
+//  - The ADMM at the contract's tolerance with polish (`polished()`), at Np = N and at kPartialNp.
 //  - RiccatiIpm in balance mode at the partial level kPartialNp (Np = N is the reference itself).
-#define LEGQP_CONVEX_MPC_PAIR_TESTS(N)                                                                              \
-  TEST(ConvexMpcPairs, DenseIpmN##N) {                                                                              \
-    legqp::test::pairs::check_pair_cases<N, 0, legqp::DenseIpm>("DenseIpm", legqp::IpmSettings{}, 1e-6,             \
-                                                                legqp::test::pairs::kForceTol);                     \
-  }                                                                                                                 \
-  TEST(ConvexMpcPairs, ProxAlmN##N) {                                                                               \
-    legqp::test::pairs::check_pair_cases<N, 0, legqp::ProxAlm>("ProxAlm", legqp::ProxAlmSettings{}, 1e-6,           \
-                                                               10 * legqp::test::pairs::kForceTol);                 \
-  }                                                                                                                 \
-  TEST(ConvexMpcPairs, OnlineActiveSetN##N) {                                                                       \
-    legqp::test::pairs::check_pair_cases<N, 0, legqp::OnlineActiveSet>(                                             \
-        "OnlineActiveSet", legqp::OnlineActiveSetSettings{}, 1e-8, legqp::test::pairs::kForceTol);                  \
-  }                                                                                                                 \
-  TEST(ConvexMpcPairs, DualActiveSetN##N) {                                                                         \
-    legqp::test::pairs::check_pair_cases<N, 0, legqp::DualActiveSet>("DualActiveSet", legqp::DualActiveSetSettings{}, \
-                                                                     1e-8, legqp::test::pairs::kForceTol);          \
-  }                                                                                                                 \
-  TEST(ConvexMpcPairs, GoldfarbIdnaniN##N) {                                                                        \
-    legqp::test::pairs::check_pair_cases<N, 0, legqp::GoldfarbIdnani>(                                              \
-        "GoldfarbIdnani", legqp::GoldfarbIdnaniSettings{}, 1e-8, legqp::test::pairs::kForceTol);                    \
-  }                                                                                                                 \
-  TEST(ConvexMpcPairs, DenseAdmmN##N) {                                                                             \
-    legqp::test::pairs::check_pair_cases<N, 0, legqp::DenseAdmm>("DenseAdmm", legqp::test::pairs::polished(), 1e-6, \
-                                                                 legqp::test::pairs::kAdmmForceTol);                \
-  }                                                                                                                 \
+#define LEGQP_CONVEX_MPC_OCP_PAIR_TESTS(N)                                                                          \
   TEST(ConvexMpcPairs, OcpAdmmN##N) {                                                                               \
     constexpr int kNp = legqp::test::pairs::kPartialNp<N>;                                                          \
     legqp::test::pairs::check_pair_cases<N, N, legqp::OcpAdmm>("OcpAdmm", legqp::test::pairs::polished(), 1e-6,     \

@@ -69,7 +69,9 @@ void check_levels(const Reference<N>& ref, legqp::tools::NpList<Ks...>) {
   (check_partial<N, Ks>(ref), ...);
 }
 
-template <int N>
+/// The dense QP of full condensing holds HPIPM's optimum (mapped in and back); with kSolve, the fixed-size
+/// DualActiveSet also reaches it from a cold start, allocation-free.
+template <int N, bool kSolve = true>
 void check_dense(const Reference<N>& ref) {
   SCOPED_TRACE(testing::Message() << "N=" << N << " dense");
   using Src = typename Reference<N>::L;
@@ -85,6 +87,7 @@ void check_dense(const Reference<N>& ref) {
   auto back = std::make_unique<legqp::OcpSolution<Src>>();
   cond->expand(*ref.qp, *dsol, *back);
   EXPECT_LT(legqp::kkt_residual(*ref.qp, *back).max(), 1e-8);
+  if constexpr (!kSolve) return;
 
   using Solver = legqp::DualActiveSet<typename Full::Target>;
   constexpr auto kNv = Full::Target::kNv, kNeq = Full::Target::kNeq, kNin = Full::Target::kNin;

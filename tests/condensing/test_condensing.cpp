@@ -344,10 +344,10 @@ TEST(Condensing, NoHeapAllocationAfterConstruction) {
 // ---------------------------------------------------------------- reference problem, N = 20
 
 // The levels whose condensing NoHeapAllocationAfterConstruction instantiates (the reference layout is
-// UniformOcpLayout<20, 0, 13, 12, 12, 16>): Np = 20, 7, 2, 1 and the dense QP, solved by the fixed-size
-// DualActiveSet on its 240 variables (see reference_checks.hpp; the other levels are in
-// test_condensing_reference*.cpp, the solves at every level in tests/tools/test_registry_condensing.cpp).
-TEST(CondensingReference, N20SharedLevelsMapHpipmOptimumAndDenseReachesIt) {
+// UniformOcpLayout<20, 0, 13, 12, 12, 16>): Np = 20, 7, 2, 1 and the dense QP (see reference_checks.hpp; the other
+// levels are in test_condensing_reference*.cpp). The solves, the dense one of every dense solver on its 240
+// variables included, are the registry's instantiations, in tests/tools/test_registry_condensing.cpp.
+TEST(CondensingReference, N20SharedLevelsAndTheDenseQpHoldHpipmOptimum) {
   static_assert(std::is_same_v<legqp::io::MpcFileLayout<20>, legqp::UniformOcpLayout<20, 0, 13, 12, 12, 16>>);
   using namespace legqp::test::ref;
   Reference<20> ref("data/ocp/qp_N20.json");
@@ -355,6 +355,6 @@ TEST(CondensingReference, N20SharedLevelsMapHpipmOptimumAndDenseReachesIt) {
   check_partial<20, 7>(ref);
   check_partial<20, 2>(ref);
   check_partial<20, 1>(ref);
-  check_dense<20>(ref);
+  check_dense<20, false>(ref);
 }
 }  // namespace

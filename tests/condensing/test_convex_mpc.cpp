@@ -147,13 +147,13 @@ TEST(CondensingReference, N10DenseReachesHpipmObjective) {
 }
 }  // namespace
 
-// Every solver inside ConvexMpc at N = 10 (convex_mpc_pairs.hpp), in this TU because it already instantiates
-// ConvexMpc<10, 10, RiccatiIpm> (the pairs' reference), <10, 4, RiccatiIpm> and <10, 0, DualActiveSet>: compiled
-// once for both. The condensed QP DenseQp<120, 0, 160> has no equality rows (DenseIpm, ProxAlm and
-// OnlineActiveSet once failed to compile there, on the zero-size fixed Eigen blocks of A).
+// The stage-wise solvers inside ConvexMpc at N = 10 (convex_mpc_pairs.hpp), in this TU because it already
+// instantiates ConvexMpc<10, 10, RiccatiIpm> (the pairs' reference) and <10, 4, RiccatiIpm>: compiled once for
+// both. The dense solvers on the condensed QP DenseQp<120, 0, 160> (no equality rows: DenseIpm, ProxAlm and
+// OnlineActiveSet once failed to compile there, on the zero-size fixed Eigen blocks of A) are the registry's
+// --np 0 runs, checked on the reference problem by tests/tools/test_registry_condensing.cpp.
 #include "convex_mpc_pairs.hpp"
 
-static_assert(legqp::ConvexMpc<10, 0, legqp::DenseIpm>::CondensedQp::kNeq == 0, "the dense MPC QP has no equality rows");
 static_assert(legqp::test::pairs::kPartialNp<10> == 4, "the partial level check_cycle runs above");
 
-LEGQP_CONVEX_MPC_PAIR_TESTS(10)
+LEGQP_CONVEX_MPC_OCP_PAIR_TESTS(10)

@@ -1,9 +1,11 @@
 // The registry's condensed runs (tools/condensed_prepared.hpp) with the real solvers: at every compiled level Np
 // of both reference problems (Np = N included), RiccatiIpm (balance) reaches HPIPM's objective within 1e-8 with a
 // KKT residual <= 1e-8 and OcpAdmm (eps 1e-6 + polish) within 1e-6 and <= 1e-6, judged on the expanded solution
-// in the original problem, and the timed condense_vectors + solve + expand allocates nothing; the dense solvers
-// take OCP files at Np = 0; admm takes both kinds; the refusals name what to do. These are the reference solves of
-// the condensing issue: the registry instantiates each solver at each level once, for the CLI and for this test.
+// in the original problem, and the timed condense + solve + expand allocates nothing. Every dense solver takes
+// the OCP files at Np = 0, on the fixed-size condensed QP that ConvexMpc<N, 0, Solver> runs (the suite's one
+// compilation of those types), to its accuracy and allocation-free; admm takes both kinds; the refusals name what
+// to do. These are the reference solves of the condensing issue: the registry instantiates each solver at each
+// level once, for the CLI and for this test.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -124,14 +126,17 @@ void check_horizon() {
     }
     // ProxQP's default eps_abs is 1e-5 (an absolute residual bound): asked for the project's 1e-6 it gets 1e-7.
     if (e.name == "prox-alm") o.tol = 1e-7;
-    const tools::RunResult r = run_once(e.name, p, o, !admm);
+    const tools::RunResult r = run_once(e.name, p, o, true);
     EXPECT_EQ(r.status, Status::kSolved);
     EXPECT_EQ(r.np, 0);
-    // The dense IPM to the IPM's accuracy; the other methods to the project's 1e-6 target (their own
-    // tolerances are not all residual-based).
+    // The dense IPM to the IPM's accuracy; the active-set methods at their defaults solve the KKT system of
+    // their final working set, so their residuals are rounding errors (1e-8 leaves room for the conditioning of
+    // the condensed Hessian); ProxAlm and DenseAdmm to the project's 1e-6 target.
     const bool ipm = e.name.rfind("dense-ipm:", 0) == 0;
-    EXPECT_NEAR(r.objective, sparse.objective, (ipm ? 1e-8 : 1e-6) * std::abs(sparse.objective));
-    EXPECT_LE(r.kkt.max(), ipm ? 1e-7 : 1e-6);
+    const bool active_set = e.name.rfind("dual-active-set", 0) == 0 || e.name.rfind("goldfarb-idnani", 0) == 0 ||
+                            e.name == "online-active-set";
+    EXPECT_NEAR(r.objective, sparse.objective, (ipm || active_set ? 1e-8 : 1e-6) * std::abs(sparse.objective));
+    EXPECT_LE(r.kkt.max(), ipm ? 1e-7 : (active_set ? 1e-8 : 1e-6));
   }
 }
 
