@@ -124,6 +124,16 @@ struct ConstraintSides {
     ug = block<NG>(v, rows() + box0_rows(), general_rows());
   }
 
+  /// A vector over the rows (one entry per row, in the rows' order) split into its three blocks; fixed sizes only
+  /// (a solver's stage, e.g. OcpAdmm's one value per row, which has no ConstraintSides of its own).
+  template <class V, class B0, class B1, class G>
+    requires(kFixedSize)
+  static void split_rows(const V& v, B0& b0, B1& b1, G& g) noexcept {
+    b0 = v.template segment<NB0>(0);
+    b1 = v.template segment<NB1>(NB0);
+    g = v.template segment<NG>(NB0 + NB1);
+  }
+
   // ---- the mask --------------------------------------------------------------------------------------------
   /// Row i's sides are constraints where its bounds are finite.
   void mask_finite(int i) noexcept {

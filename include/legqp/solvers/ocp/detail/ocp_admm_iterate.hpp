@@ -12,6 +12,7 @@
 
 #include "legqp/core/solver.hpp"
 #include "legqp/core/storage.hpp"
+#include "legqp/kernels/constraint_sides.hpp"
 #include "legqp/kernels/gemm.hpp"
 #include "legqp/qp/ocp_qp.hpp"
 #include "legqp/solvers/admm/admm_common.hpp"
@@ -198,26 +199,22 @@ void write_solution(Work& work, Sol& sol, const X0& x0, double c) noexcept {
   for_each_stage(
       [&](int k, const auto& w, auto& ss) {
         using W = std::remove_cvref_t<decltype(w)>;
-        constexpr int nbu = W::nbu, nbx = W::nbx;
         ss.u = w.du.cwiseProduct(w.u);
         ss.x = w.dx.cwiseProduct(w.x);
         if (k == 0) {
           if constexpr (nx0 > 0) ss.x = x0;
         }
+        // y's positive part on the upper sides, its negative part on the lower ones; the rows' blocks are the
+        // kernel's one row order [u boxes; x boxes; general rows].
+        Vec<W::m> up, lw;
         for (int i = 0; i < W::m; ++i) {
           const double yi = w.e[i] * w.y[i] / c;
-          const double up = std::max(yi, 0.0), lw = std::max(-yi, 0.0);
-          if (i < nbu) {
-            ss.lam_ubu[i] = up;
-            ss.lam_lbu[i] = lw;
-          } else if (i < nbu + nbx) {
-            ss.lam_ubx[i - nbu] = up;
-            ss.lam_lbx[i - nbu] = lw;
-          } else {
-            ss.lam_ug[i - nbu - nbx] = up;
-            ss.lam_lg[i - nbu - nbx] = lw;
-          }
+          up[i] = std::max(yi, 0.0);
+          lw[i] = std::max(-yi, 0.0);
         }
+        using Sides = ConstraintSides<W::nbu, W::nbx, W::ng>;
+        Sides::split_rows(up, ss.lam_ubu, ss.lam_ubx, ss.lam_ug);
+        Sides::split_rows(lw, ss.lam_lbu, ss.lam_lbx, ss.lam_lg);
       },
       work, sol.stages);
   for_each_step(
