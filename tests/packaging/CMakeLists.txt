@@ -8,10 +8,11 @@ find_package(legqp 0.1 REQUIRED)
 
 set(LEGQP_EXAMPLES_DIR "" CACHE PATH "legqp's examples/ folder: its programs are built and run too")
 # Run in this order by the test driver, which stops at the first failure: legqp_consumer's "ok" line comes last.
-set(programs legqp_consumer_dense_solvers legqp_consumer_ocp_solvers)
+set(programs legqp_consumer_dense_solvers legqp_consumer_ocp_solvers legqp_consumer_ocp_admm)
 add_executable(legqp_consumer main.cpp)
 add_executable(legqp_consumer_dense_solvers all_solvers_dense.cpp)
 add_executable(legqp_consumer_ocp_solvers all_solvers_ocp.cpp)
+add_executable(legqp_consumer_ocp_admm all_solvers_admm.cpp)
 if(LEGQP_EXAMPLES_DIR)
   file(GLOB examples ${LEGQP_EXAMPLES_DIR}/*.cpp)
   foreach(src ${examples})
